@@ -1,0 +1,26 @@
+# render/: the model and its backends.
+#   pond_core  pure C++: scene, heightfield, optics, the CPU methods, the plan
+#   pond_io    PNG / .npy / tone map (libpng)
+#   pond_gl    EGL + OpenGL backend (render/gl)
+#   pond_render  the one place that picks a backend (select.h)
+add_library(pond_core STATIC
+  core/scene.cpp core/heightfield.cpp core/optics.cpp core/lobe.cpp
+  core/pattern.cpp core/plan.cpp core/parallel.cpp
+  core/reference.cpp core/exact.cpp core/splat.cpp core/paper.cpp core/paper8.cpp
+  core/cpu_backend.cpp)
+target_include_directories(pond_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pond_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
+
+add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp)
+target_include_directories(pond_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pond_io PUBLIC pond_core PNG::PNG)
+
+add_library(pond_render STATIC select.cpp)
+target_include_directories(pond_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pond_render PUBLIC pond_core pond_io)
+
+if(POND_BUILD_GL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gl/CMakeLists.txt)
+  add_subdirectory(gl)
+  target_link_libraries(pond_render PUBLIC pond_gl)
+  target_compile_definitions(pond_render PRIVATE POND_HAVE_GL=1)
+endif()

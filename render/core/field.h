@@ -1,0 +1,29 @@
+// field.h: a square N x N grid of samples, row-major a[j][i] (row = y), the
+// storage shared by every pass of the model (MODEL.md section 1).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace pond {
+
+template <class T> struct basic_field {
+    int n = 0;
+    std::vector<T> v;
+
+    basic_field() = default;
+    explicit basic_field(int size, T fill = T{})
+        : n(size), v(static_cast<std::size_t>(size) * static_cast<std::size_t>(size), fill) {}
+
+    T& at(int i, int j) { return v[static_cast<std::size_t>(j) * n + i]; }
+    const T& at(int i, int j) const { return v[static_cast<std::size_t>(j) * n + i]; }
+    T* row(int j) { return v.data() + static_cast<std::size_t>(j) * n; }
+    const T* row(int j) const { return v.data() + static_cast<std::size_t>(j) * n; }
+    std::size_t size() const { return v.size(); }
+    bool empty() const { return v.empty(); }
+};
+
+using field = basic_field<float>;
+using field_d = basic_field<double>;
+
+} // namespace pond

@@ -1,0 +1,14 @@
+// parallel.h: one dispatch point for CPU parallelism. parallel_for splits
+// [0, n) into contiguous chunks over a persistent pool of worker threads (one
+// per core); the caller's thread takes a chunk too.
+#pragma once
+
+#include <functional>
+
+namespace pond {
+
+// Calls body(begin, end) on disjoint ranges that cover [0, n).
+void parallel_for(int n, const std::function<void(int, int)>& body);
+int worker_count();
+
+} // namespace pond

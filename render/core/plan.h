@@ -1,0 +1,44 @@
+// plan.h: the render plan of MODEL.md section 6. From a scene it lists the
+// passes a frame needs, each with the variant it runs, and leaves out every
+// pass that is off or has no effect. Backends run exactly these passes and
+// time each under its name.
+#pragma once
+
+#include "heightfield.h"
+#include "lobe.h"
+#include "scene.h"
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace pond {
+
+struct pass_desc {
+    std::string name;    // "heightfield", "surface", "splat.deposit", ...
+    std::string variant; // the shader/kernel variant, e.g. "fresnel+pattern"
+};
+
+struct render_plan {
+    method meth = method::splat;
+    int grid = 0;
+    bool flat = false;          // no live impulse and no heightfield given: E is reused
+    bool heightfield_given = false;
+    // What the frame really computes (a switch that is on but has no effect is off here).
+    bool fresnel = false, scattering = false, absorption = false, light_pattern = false;
+    int reflection_order = 0;
+    int live_impulses = 0, sources = 0;
+    lobe_params lobe;
+    double blur_sigma_cells = 0; // splat only
+    std::vector<pass_desc> passes;
+
+    bool has(std::string_view pass) const;
+    nlohmann::json to_json() const;
+};
+
+render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_given);
+
+// The splat blur is skipped below this width (its weight at one cell is < 4e-6).
+inline constexpr double splat_min_blur_sigma_cells = 0.2;
+
+} // namespace pond

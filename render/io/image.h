@@ -1,0 +1,49 @@
+// image.h: what leaves the renderer: tone-mapped 8-bit PNG, 16-bit grey PNG
+// and float32 .npy (MODEL.md section 7), plus reading .npy back.
+#pragma once
+
+#include "../core/field.h"
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pond {
+
+class io_error : public std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Display parameters of the 8-bit ramp.
+struct display_desc {
+    double exposure = 1.0;
+    double gamma = 2.2;
+    bool stretch = false; // auto contrast: map the frame's [p1, p99] of v onto the ramp
+};
+
+enum class view { caustics, height };
+
+// v = E / E_flat -> RGB8 on a water-tinted ramp (rows top to bottom, j = 0 first).
+std::vector<std::uint8_t> tonemap_caustics(const field& e, double e_flat, const display_desc& d);
+// The heightfield on a grey-blue ramp, +-scale metres mapped to the ends.
+std::vector<std::uint8_t> tonemap_height(const field& h, double scale);
+// round(v * 16384), clamped to [0, 65535].
+std::vector<std::uint16_t> grey16_from(const field& e, double e_flat);
+
+std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb);
+std::string encode_png_grey16(int width, int height, const std::uint16_t* grey);
+struct png_image {
+    int width = 0, height = 0, channels = 0, bit_depth = 0;
+    std::vector<std::uint16_t> samples; // row-major, channels interleaved
+};
+png_image decode_png(std::string_view bytes);
+
+// .npy float32 (<f4), shape (N, N), C order.
+std::string encode_npy(const field& f);
+field decode_npy(std::string_view bytes); // accepts <f4 and <f8; square 2D only
+void write_file_atomic(const std::string& path, std::string_view bytes);
+std::string read_file(const std::string& path, std::size_t max_bytes = 1u << 30);
+
+} // namespace pond

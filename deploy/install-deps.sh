@@ -5,6 +5,8 @@
 #
 #   deploy/install-deps.sh            build + run + test (default)
 #   deploy/install-deps.sh runtime    only what the server needs at run time
+#   deploy/install-deps.sh deploy     the container and scale-out tests' tools
+#                                     (podman, runc, debootstrap, nginx), not in all
 set -euo pipefail
 
 profile="${1:-all}"
@@ -21,12 +23,16 @@ build=(
 test=(
   python3 python3-numpy python3-websockets curl chromium
 )
+deploy=(
+  podman runc debootstrap nginx-light python3 python3-websockets curl
+)
 
 case "$profile" in
   runtime) want=("${runtime[@]}") ;;
   build)   want=("${runtime[@]}" "${build[@]}") ;;
   all)     want=("${runtime[@]}" "${build[@]}" "${test[@]}") ;;
-  *) echo "usage: $0 [all|build|runtime]" >&2; exit 2 ;;
+  deploy)  want=("${deploy[@]}") ;;
+  *) echo "usage: $0 [all|build|runtime|deploy]" >&2; exit 2 ;;
 esac
 
 missing=()
@@ -43,7 +49,7 @@ fi
 
 if ((${#missing[@]})); then
   echo "install-deps: installing ${missing[*]}" >&2
-  export DEBIAN_FRONTEND=noninteractive
+  export DEBIAN_FRONTEND=noninteractive DEBCONF_NOWARNINGS=yes
   apt-get update -qq >/dev/null
   apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi

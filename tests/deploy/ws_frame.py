@@ -1,0 +1,109 @@
+#!/usr/bin/python3
+"""ws_frame.py: open Pond WebSocket viewers, read frame messages, check each one.
+
+A frame message is binary: a 4-byte little-endian uint32 JSON length, the JSON
+metadata, then PNG bytes. Every message read is checked (length in range, JSON
+parses, PNG signature). Prints one JSON line per viewer:
+  {"url": ..., "frames": N, "fps": F, "png_bytes": B, "upstream": H, "meta": {...}}
+where "upstream" is the X-Pond-Upstream response header a test proxy adds (or
+null), and "meta" the first frame's metadata. Exits 1 naming the failure.
+
+  ws_frame.py URL [URL ...] [--frames N] [--seconds S] [--hold S] [--timeout S]
+
+--frames N   read N frames per viewer, then close (default 1)
+--seconds S  read for S seconds instead, counting frames (fps measurements)
+--hold S     keep every viewer open S seconds after reading, before closing
+             (so a test can ask the servers who is connected)
+All viewers connect at once; the same URL may be given several times.
+Uses Debian's python3-websockets (10.x, asyncio API): run with /usr/bin/python3.
+"""
+import argparse
+import asyncio
+import json
+import struct
+import sys
+import time
+
+import websockets
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+class FrameError(Exception):
+    pass
+
+
+def parse_frame(message):
+    if not isinstance(message, (bytes, bytearray)):
+        raise FrameError(f"expected a binary frame message, got text: {message[:120]!r}")
+    if len(message) < 4:
+        raise FrameError(f"message of {len(message)} bytes is shorter than its length prefix")
+    (json_len,) = struct.unpack_from("<I", message, 0)
+    if 4 + json_len > len(message):
+        raise FrameError(f"JSON length {json_len} runs past the {len(message)}-byte message")
+    try:
+        meta = json.loads(message[4:4 + json_len])
+    except ValueError as e:
+        raise FrameError(f"metadata is not JSON: {e}") from None
+    png = message[4 + json_len:]
+    if not png.startswith(PNG_SIGNATURE):
+        raise FrameError(f"payload after the metadata is not a PNG (starts {bytes(png[:8])!r})")
+    return meta, len(png)
+
+
+async def viewer(url, args):
+    async with websockets.connect(url, max_size=64 << 20, open_timeout=args.timeout,
+                                  close_timeout=2) as ws:
+        upstream = ws.response_headers.get("X-Pond-Upstream")
+        frames, png_bytes, first_meta = 0, 0, None
+        start = time.monotonic()
+        deadline = start + args.seconds if args.seconds else None
+        while True:
+            if deadline is None and frames >= args.frames:
+                break
+            wait = args.timeout if deadline is None else deadline - time.monotonic()
+            if wait <= 0:
+                break
+            try:
+                message = await asyncio.wait_for(ws.recv(), timeout=wait)
+            except asyncio.TimeoutError:
+                if deadline is not None:
+                    break
+                raise FrameError(f"no frame within {args.timeout} s (got {frames})") from None
+            if isinstance(message, str):
+                continue  # text messages carry status, not frames
+            meta, n = parse_frame(message)
+            frames += 1
+            png_bytes += n
+            if first_meta is None:
+                first_meta = meta
+        elapsed = time.monotonic() - start
+        if frames == 0:
+            raise FrameError("no frame message received")
+        if args.hold:
+            await asyncio.sleep(args.hold)
+        return {"url": url, "frames": frames, "fps": round(frames / elapsed, 2) if args.seconds else None,
+                "png_bytes": png_bytes // frames, "upstream": upstream, "meta": first_meta}
+
+
+async def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("urls", nargs="+")
+    p.add_argument("--frames", type=int, default=1)
+    p.add_argument("--seconds", type=float, default=0.0)
+    p.add_argument("--hold", type=float, default=0.0)
+    p.add_argument("--timeout", type=float, default=15.0)
+    args = p.parse_args()
+    results = await asyncio.gather(*(viewer(u, args) for u in args.urls), return_exceptions=True)
+    failed = 0
+    for url, r in zip(args.urls, results):
+        if isinstance(r, BaseException):
+            failed += 1
+            print(f"ws_frame: {url}: {type(r).__name__}: {r}", file=sys.stderr)
+        else:
+            print(json.dumps(r, sort_keys=True))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(asyncio.run(main()))

@@ -1,0 +1,52 @@
+// gl_backend.h: the OpenGL backend. It renders every method but `reference`
+// with compute passes on an EGL context that needs no window (a GPU through
+// EGL_EXT_platform_device, else Mesa's surfaceless llvmpipe), runs exactly the
+// passes of make_plan(), and times each under the plan's name.
+//
+// Usage (on the thread that will render; the context is bound to it):
+//   auto b = pond::make_gl_backend();          // throws std::runtime_error
+//   pond::frame f = b->render(rq);             // E read back as floats
+//   auto* gl = dynamic_cast<pond::gl_backend*>(b.get());
+//   std::vector<std::uint8_t> rgb;
+//   gl->render_rgb8(rq, display, rgb);         // tone-mapped on the GPU
+//
+// Environment: POND_EGL_DEVICE=N picks EGL device N (see list_egl_devices());
+// POND_GL_FAIL=1 makes make_gl_backend throw (a fault switch for tests).
+#pragma once
+
+#include "core/backend.h"
+#include "io/image.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pond {
+
+class gl_backend : public backend {
+  public:
+    gl_backend(); // throws std::runtime_error when no context can be made
+    ~gl_backend() override;
+
+    std::string name() const override { return "gl"; }
+    std::string renderer() const override; // GL_RENDERER, OpenGL GL_VERSION
+    frame render(const render_request& rq) override;
+
+    // The fast path for PNG output: the frame tone-mapped on the GPU exactly
+    // as tonemap_caustics() does it, read back as RGB8 (rows top to bottom).
+    // The returned frame carries plan, times and stats; its e and h are empty
+    // (unless d.stretch, which needs E on the host for its percentiles).
+    frame render_rgb8(const render_request& rq, const display_desc& d,
+                      std::vector<std::uint8_t>& rgb);
+
+  private:
+    struct impl;
+    std::unique_ptr<impl> impl_;
+};
+
+std::unique_ptr<backend> make_gl_backend();
+// One line per EGL device: "N: hardware|software [DRM node] [extensions]".
+std::vector<std::string> list_egl_devices();
+
+} // namespace pond

@@ -1,0 +1,77 @@
+// paper.glsl: the seed's approximation (MODEL.md 5) in two stages, picked by
+// a #define:
+//   TERMS     f_j = F Lt_j (Lt.e)^(n-1) per cell into an RGBA32F image
+//   CONVOLVE  E = max(0, sum_j f_j (*) g_j): the three K x K convolutions in
+//             one pass, taps from make_paper_kernel(); with PAPER8 the f_j
+//             come from paper8's RGBA8 field (adjusted, 0.5 + 0.5 f) and E
+//             is stored in 8 bits as E / e_bound.
+// Same arithmetic, same order as render/core/paper.cpp (and paper8.cpp).
+layout(local_size_x = 8, local_size_y = 8) in;
+
+uniform int n;
+
+#ifdef TERMS
+layout(binding = 1) uniform sampler2D surface_tex;
+layout(rgba32f, binding = 0) uniform writeonly image2D terms_out;
+uniform vec3 e_hat;
+uniform float nm1; // n - 1
+
+// log(x) for x in (0, 1]: near 1 the series of log(1 - d) keeps the relative
+// precision a float log2 loses there; (n - 1) log(x) amplifies it 2000-fold.
+float log_unit(float x) {
+    float d = 1.0 - x; // exact for x in [0.5, 1]
+    if (d < 0.0625)
+        return -d * (1.0 + d * (0.5 + d * (1.0 / 3.0 + d * (0.25 + d * (0.2 + d * (1.0 / 6.0 +
+                   d * (1.0 / 7.0 + d * 0.125)))))));
+    return log(x);
+}
+
+void main() {
+    ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+    if (p.x >= n || p.y >= n) return;
+    vec4 s = texelFetch(surface_tex, p, 0);
+    float le = s.x * e_hat.x + s.y * e_hat.y + s.z * e_hat.z;
+    float w = (s.w > 0.0 && le > 0.0) ? s.w * exp(nm1 * log_unit(le)) : 0.0;
+    imageStore(terms_out, p, vec4(w * s.x, w * s.y, w * s.z, 0.0));
+}
+#endif
+
+#ifdef CONVOLVE
+layout(binding = 2) uniform sampler2D terms_tex;
+layout(std430, binding = 0) writeonly buffer e_buf { float e[]; };
+// gx, gy, gz interleaved per tap, row-major [dv][du].
+layout(std430, binding = 1) readonly buffer taps_buf { float taps[]; };
+uniform int k;
+uniform ivec2 offset;
+#ifdef PAPER8
+uniform float scale; // E0 f_bound / e_bound
+uniform float e_bound;
+float q8(float u) { return float(int(clamp(u, 0.0, 1.0) * 255.0 + 0.5)) / 255.0; }
+#endif
+
+void main() {
+    ivec2 q = ivec2(gl_GlobalInvocationID.xy);
+    if (q.x >= n || q.y >= n) return;
+    int half_k = k / 2;
+    float acc = 0.0;
+    for (int dv = -half_k; dv <= half_k; ++dv) {
+        int j = q.y - offset.y - dv;
+        if (j < 0 || j >= n) continue;
+        for (int du = -half_k; du <= half_k; ++du) {
+            int i = q.x - offset.x - du;
+            if (i < 0 || i >= n) continue;
+            int t = 3 * ((dv + half_k) * k + (du + half_k));
+            vec3 f = texelFetch(terms_tex, ivec2(i, j), 0).xyz;
+#ifdef PAPER8
+            f = (f - 0.5) * 2.0;
+#endif
+            acc += f.x * taps[t] + f.y * taps[t + 1] + f.z * taps[t + 2];
+        }
+    }
+    acc = max(acc, 0.0);
+#ifdef PAPER8
+    acc = q8(acc * scale) * e_bound;
+#endif
+    e[q.y * n + q.x] = acc;
+}
+#endif

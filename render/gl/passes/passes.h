@@ -1,0 +1,73 @@
+// passes.h: the GL passes of one frame and the GPU resources they share. Each
+// pass is one unit, passes/<name>.cpp beside passes/<name>.glsl, and computes
+// exactly the CPU pass of the same name in render/core (MODEL.md).
+#pragma once
+
+#include "../gl_util.h"
+#include "core/heightfield.h"
+#include "core/methods.h"
+#include "core/plan.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace pond::gl {
+
+// What every pass of a frame reads: the scene, the plan and the host-side
+// quantities both backends derive the same way.
+struct frame_inputs {
+    const scene& s;
+    const render_plan& plan;
+    const wave_sources& src;
+    flat_surface fl;
+    int n = 0;
+    double delta = 0;
+    // method_inputs for the shared host helpers (kernels, taps, tables): st
+    // is empty and h is empty unless the heightfield was given (the GL
+    // backend holds them on the GPU).
+    method_inputs host;
+};
+
+struct gl_resources {
+    program_cache programs;
+    texture h;        // R32F, the surface
+    texture pattern;  // R32F, Ls
+    texture surface;  // RGBA32F: Lt, F
+    texture terms;    // RGBA32F: paper's f_x, f_y, f_z
+    texture h8;       // R8: paper8's stored h
+    texture terms8;   // RGBA8: paper8's adjusted f_x, f_y, f_z
+    buffer sources;   // wave sources, two vec4 each
+    buffer e;         // float[n*n]: E, row-major like field
+    buffer scratch;   // float[n*n]: the deposit before the blur, the blur's middle
+    buffer taps;      // float kernel taps
+    buffer reduce;    // small reductions (the exact window's displacement)
+    buffer rgb;       // packed RGB8 of the tone-mapped frame
+};
+
+// Heightfield from wave sources (MODEL.md 2) into r.h.
+void run_heightfield(gl_resources& r, const frame_inputs& in);
+// Surface terms (MODEL.md 3) from r.h (and r.pattern) into r.surface.
+void run_surface(gl_resources& r, const frame_inputs& in);
+// Splat: the bilinear deposit into r.e (or r.scratch when a blur follows),
+// then the separable Gaussian blur into r.e.
+void run_splat_deposit(gl_resources& r, const frame_inputs& in, bool blur_follows);
+void run_splat_blur(gl_resources& r, const frame_inputs& in);
+// Exact gather over the window of exact_window_for(); the largest landing
+// displacement is reduced on the GPU. Returns the window used.
+exact_window run_exact(gl_resources& r, const frame_inputs& in);
+// Paper: the per-cell terms, then three K x K convolutions in one pass into r.e.
+void run_paper(gl_resources& r, const frame_inputs& in);
+// The convolution alone, of `terms` (RGBA32F, or paper8's RGBA8 when t8).
+void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_kernel& k,
+                        const texture& terms, const paper8_tables* t8);
+// Paper8: the 8-bit surface terms into r.h8 and r.terms8, then the 8-bit convolution.
+void run_paper8_surface(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
+void run_paper8_convolve(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
+// Tone map r.e (or `e` when given) into packed RGB8 in r.rgb.
+struct tonemap_params {
+    double e_flat = 1, exposure = 1, gamma = 2.2;
+    double lo = 0, span = 1; // v -> (v - lo) / span (stretch: from the frame's p1, p99)
+};
+void run_tonemap(gl_resources& r, int n, const tonemap_params& p, const buffer& e);
+
+} // namespace pond::gl

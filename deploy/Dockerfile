@@ -22,7 +22,7 @@ FROM build-deps AS build
 WORKDIR /src
 COPY . .
 RUN cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DPOND_BUILD_TESTS=OFF >/dev/null \
- && ninja -C build/release \
+ && ninja -C build/release pond \
  && install -D -s -m 0755 build/release/cli/pond /out/pond
 
 FROM ${BASE_IMAGE} AS runtime

@@ -24,7 +24,7 @@ test=(
   python3 python3-numpy python3-websockets curl chromium
 )
 deploy=(
-  podman runc debootstrap nginx-light python3 python3-websockets curl
+  podman runc debootstrap nginx-light python3 python3-websockets python3-yaml curl
 )
 
 case "$profile" in

@@ -31,7 +31,7 @@ import ws_frame  # noqa: E402  (beside this file)
 
 async def open_viewers(urls, hold=0.0):
     """One frame from each URL, all connected at once; held open `hold` s."""
-    args = types.SimpleNamespace(frames=1, seconds=0.0, hold=hold, timeout=20.0)
+    args = types.SimpleNamespace(frames=1, seconds=0.0, hold=hold, timeout=20.0, fps=0, size=0)
     return await asyncio.gather(*(ws_frame.viewer(u, args) for u in urls))
 
 

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """ws_frame.py: open Pond WebSocket viewers, read frame messages, check each one.
 
-A frame message is binary: a 4-byte little-endian uint32 JSON length, the JSON
+Each viewer first sends the protocol's hello ({"type": "hello", "version": 1},
+with --fps/--size when given; proto/ws/README.md). A frame message is binary: a 4-byte little-endian uint32 JSON length, the JSON
 metadata, then PNG bytes. Every message read is checked (length in range, JSON
 parses, PNG signature). Prints one JSON line per viewer:
   {"url": ..., "frames": N, "fps": F, "png_bytes": B, "upstream": H, "meta": {...}}
@@ -14,6 +15,7 @@ null), and "meta" the first frame's metadata. Exits 1 naming the failure.
 --seconds S  read for S seconds instead, counting frames (fps measurements)
 --hold S     keep every viewer open S seconds after reading, before closing
              (so a test can ask the servers who is connected)
+--fps F, --size S   the view asked for in the hello (server defaults otherwise)
 All viewers connect at once; the same URL may be given several times.
 Uses Debian's python3-websockets (10.x, asyncio API): run with /usr/bin/python3.
 """
@@ -55,6 +57,12 @@ async def viewer(url, args):
     async with websockets.connect(url, max_size=64 << 20, open_timeout=args.timeout,
                                   close_timeout=2) as ws:
         upstream = ws.response_headers.get("X-Pond-Upstream")
+        hello = {"type": "hello", "version": 1}
+        if args.fps:
+            hello["fps"] = args.fps
+        if args.size:
+            hello["size"] = args.size
+        await ws.send(json.dumps(hello))
         frames, png_bytes, first_meta = 0, 0, None
         start = time.monotonic()
         deadline = start + args.seconds if args.seconds else None
@@ -93,6 +101,8 @@ async def main():
     p.add_argument("--seconds", type=float, default=0.0)
     p.add_argument("--hold", type=float, default=0.0)
     p.add_argument("--timeout", type=float, default=15.0)
+    p.add_argument("--fps", type=int, default=0)
+    p.add_argument("--size", type=int, default=0)
     args = p.parse_args()
     results = await asyncio.gather(*(viewer(u, args) for u in args.urls), return_exceptions=True)
     failed = 0

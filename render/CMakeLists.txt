@@ -11,7 +11,7 @@ add_library(pond_core STATIC
 target_include_directories(pond_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 
-add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp)
+add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp io/encode.cpp)
 target_include_directories(pond_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_io PUBLIC pond_core PNG::PNG)
 

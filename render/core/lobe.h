@@ -20,13 +20,13 @@ double dawson(double x);
 struct lobe_params {
     bool scattering = true;   // the effect as the scene asks for it
     double a = 0;             // as asked (infinity when scattering is off)
-    double a_res = 0;         // resolution limit t0^2 / (2 (0.75 delta)^2)
+    double a_res = 0;         // resolution limit t0^2 / (2 delta^2)
     double a_eff = 0;         // min(a, a_res)
     double z = 0;             // Z(a_eff)
     double sigma_floor = 0;   // t0 / sqrt(2 a), m (0 when scattering is off)
     bool clamped = false;     // a_eff < a
 };
-inline constexpr double min_sigma_cells = 0.75;
+inline constexpr double min_sigma_cells = 1.0;
 lobe_params lobe_for(const scene& s);
 
 } // namespace pond

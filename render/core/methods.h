@@ -21,10 +21,12 @@ struct method_inputs {
     const scene& s;
     const field& h;
     const surface_terms& st;
+    const field& pattern; // Ls (empty = 1)
     flat_surface fl;
     lobe_params lobe;
     double delta; // W / N
     bool absorption; // epsilon > 0 and the effect on
+    bool normalise_footprints = false; // thin water (plan.h, thin_column_cells)
 };
 
 // --- reference and exact -------------------------------------------------
@@ -44,7 +46,13 @@ exact_window exact_window_for(const method_inputs& in);
 // The lobe footprint radius alone, in metres (unbounded lobes give the pond width).
 double lobe_footprint_radius(const scene& s, const flat_surface& fl, const lobe_params& lobe,
                              double neglected_mass, double column);
-field run_exact(const method_inputs& in, exact_window* used = nullptr);
+// Thin water: F scaled per cell by min(1, 1 / (the cell's footprint weight
+// summed over the floor points of the pond)), so no cell sends out more than
+// enters it. The exact method's "exact.normalise" pass.
+field exact_normalised_flux(const method_inputs& in, const exact_window& w);
+// The gather over window `w` (from exact_window_for). `flux` replaces
+// in.st.flux (the normalised flux in thin water).
+field run_exact(const method_inputs& in, const exact_window& w, const field* flux = nullptr);
 
 // --- splat ---------------------------------------------------------------
 field splat_deposit(const method_inputs& in); // E before the blur
@@ -66,6 +74,8 @@ struct paper_kernel {
 };
 paper_kernel make_paper_kernel(const method_inputs& in);
 field run_paper(const method_inputs& in);
+// E = max(0, sum_j f_j (*) g_j): pass 6, shared by paper and paper8.
+field paper_convolve(const field& fx, const field& fy, const field& fz, const paper_kernel& k);
 
 // --- paper8 --------------------------------------------------------------
 // 8-bit fixed point: each intermediate field is stored as round(255 (alpha f +
@@ -73,7 +83,7 @@ field run_paper(const method_inputs& in);
 // tables have 256 entries read by nearest value.
 struct paper8_tables {
     double h_bound = 0, g_bound = 0, f_bound = 0, e_bound = 0;
-    std::array<float, 256> inv_len{};   // 1/|n| against |g|^2 / (2 g_bound^2)
+    std::array<float, 256> inv_len{};   // 1/|n| against u = |g|^2 / (1 + |g|^2)
     std::array<float, 256> transmission{}; // T(cos_i)
     std::array<float, 256> refract{};   // eta cos_i - cos_t
     std::array<float, 256> power{};     // (Lt.e)^(n-1), Lt.e in [0, 1]

@@ -38,6 +38,14 @@ struct flat_surface {
 };
 flat_surface flat(const scene& s);
 
+// One cell's terms in double precision (the reference evaluates these directly).
+struct cell_terms {
+    double flux = 0;      // F (0 where unlit or totally reflected)
+    vec3 lt{0, 0, -1};
+};
+cell_terms surface_cell(const scene& s, const vec3& li, const field& h, const field& pattern,
+                        int i, int j);
+
 // Per-cell surface terms, structure of arrays (float32, as a GPU holds them).
 struct surface_terms {
     int n = 0;

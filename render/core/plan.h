@@ -30,13 +30,22 @@ struct render_plan {
     int live_impulses = 0, sources = 0;
     lobe_params lobe;
     double blur_sigma_cells = 0; // splat only
+    bool normalise_footprints = false; // thin water: see thin_column_cells
     std::vector<pass_desc> passes;
 
     bool has(std::string_view pass) const;
     nlohmann::json to_json() const;
 };
 
-render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_given);
+// `height_bound` bounds |h| (from the wave sources, or from a given field).
+render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_given,
+                      double height_bound = -1);
+
+// Where the water column can be thinner than this many cells, the point-sampled
+// sum of section 4 over-counts (the kernel |P_z| / r^3 is narrower than a cell):
+// reference and exact then scale each cell's footprint so that it never sends
+// more light to the floor than enters it (invariant 3).
+inline constexpr double thin_column_cells = 2.0;
 
 // The splat blur is skipped below this width (its weight at one cell is < 4e-6).
 inline constexpr double splat_min_blur_sigma_cells = 0.2;

@@ -2,6 +2,7 @@
 // and float32 .npy (MODEL.md section 7), plus reading .npy back.
 #pragma once
 
+#include "../core/backend.h"
 #include "../core/field.h"
 
 #include <cstdint>
@@ -39,6 +40,20 @@ struct png_image {
     std::vector<std::uint16_t> samples; // row-major, channels interleaved
 };
 png_image decode_png(std::string_view bytes);
+
+// Output formats: 8-bit tone-mapped PNG, 16-bit grey PNG, float32 .npy.
+enum class format { png, png16, npy };
+bool parse_format(std::string_view s, format& out); // "png" | "png16" | "npy"
+std::string_view to_string(format f);
+std::string_view content_type(format f); // image/png or application/x-npy
+bool parse_view(std::string_view s, view& out); // "caustics" | "height"
+std::string_view to_string(view v);
+
+// The one encoder of a frame, used by the CLI and the server alike, so that a
+// REST render and `pond render` of the same scene are the same bytes.
+// caustics: E (png: tone-mapped; png16: round(v 16384); npy: W/m^2).
+// height: h (png: grey-blue ramp over +-max|h|; png16: round((h/max|h| + 1) 32767.5); npy: m).
+std::string encode_view(const frame& f, view v, format fmt, const display_desc& d = {});
 
 // .npy float32 (<f4), shape (N, N), C order.
 std::string encode_npy(const field& f);

@@ -1,0 +1,10 @@
+# cli/: the `pond` command (render, plan, bench, devices, serve).
+add_executable(pond main.cpp render_cmd.cpp bench_cmd.cpp bench_accuracy.cpp)
+target_link_libraries(pond PRIVATE pond_render)
+if(TARGET pond_server)
+  target_link_libraries(pond PRIVATE pond_server)
+  target_compile_definitions(pond PRIVATE POND_HAVE_SERVER=1)
+endif()
+if(TARGET pond_gl)
+  target_compile_definitions(pond PRIVATE POND_HAVE_GL=1)
+endif()

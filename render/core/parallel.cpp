@@ -1,0 +1,97 @@
+// parallel.cpp: a small persistent thread pool behind parallel_for.
+#include "parallel.h"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace pond {
+namespace {
+
+class pool {
+  public:
+    pool() {
+        unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+        for (unsigned k = 1; k < hw; ++k) workers_.emplace_back([this] { loop(); });
+    }
+    ~pool() {
+        {
+            std::lock_guard lk(m_);
+            stop_ = true;
+        }
+        cv_.notify_all();
+        for (auto& t : workers_) t.join();
+    }
+    int size() const { return static_cast<int>(workers_.size()) + 1; }
+
+    void run(int n, const std::function<void(int, int)>& body) {
+        int chunks = std::min(n, size());
+        if (chunks <= 1 || busy_.exchange(true)) {
+            // One chunk, or a nested/concurrent call: run inline.
+            if (n > 0) body(0, n);
+            return;
+        }
+        {
+            std::lock_guard lk(m_);
+            body_ = &body;
+            n_ = n;
+            chunks_ = chunks;
+            next_ = 1; // the caller takes chunk 0
+            pending_ = chunks - 1;
+            ++generation_;
+        }
+        cv_.notify_all();
+        do_chunk(0);
+        std::unique_lock lk(m_);
+        done_cv_.wait(lk, [this] { return pending_ == 0; });
+        body_ = nullptr;
+        busy_ = false;
+    }
+
+  private:
+    void do_chunk(int c) {
+        int begin = static_cast<int>(static_cast<long long>(n_) * c / chunks_);
+        int end = static_cast<int>(static_cast<long long>(n_) * (c + 1) / chunks_);
+        if (begin < end) (*body_)(begin, end);
+    }
+    void loop() {
+        unsigned long seen = 0;
+        std::unique_lock lk(m_);
+        while (true) {
+            cv_.wait(lk, [&] { return stop_ || (generation_ != seen && next_ < chunks_); });
+            if (stop_) return;
+            seen = generation_;
+            while (next_ < chunks_) {
+                int c = next_++;
+                lk.unlock();
+                do_chunk(c);
+                lk.lock();
+                if (--pending_ == 0) done_cv_.notify_one();
+            }
+        }
+    }
+
+    std::vector<std::thread> workers_;
+    std::mutex m_;
+    std::condition_variable cv_, done_cv_;
+    const std::function<void(int, int)>* body_ = nullptr;
+    int n_ = 0, chunks_ = 0, next_ = 0, pending_ = 0;
+    unsigned long generation_ = 0;
+    bool stop_ = false;
+    std::atomic<bool> busy_{false};
+};
+
+pool& the_pool() {
+    static pool p;
+    return p;
+}
+
+} // namespace
+
+void parallel_for(int n, const std::function<void(int, int)>& body) { the_pool().run(n, body); }
+int worker_count() { return the_pool().size(); }
+
+} // namespace pond

@@ -1,0 +1,56 @@
+// encode.cpp: one frame view to bytes, shared by every front end.
+#include "image.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pond {
+
+bool parse_format(std::string_view s, format& out) {
+    if (s == "png") out = format::png;
+    else if (s == "png16") out = format::png16;
+    else if (s == "npy") out = format::npy;
+    else return false;
+    return true;
+}
+
+std::string_view to_string(format f) {
+    switch (f) {
+    case format::png: return "png";
+    case format::png16: return "png16";
+    case format::npy: return "npy";
+    }
+    return "?";
+}
+
+std::string_view content_type(format f) { return f == format::npy ? "application/x-npy" : "image/png"; }
+
+bool parse_view(std::string_view s, view& out) {
+    if (s == "caustics") out = view::caustics;
+    else if (s == "height") out = view::height;
+    else return false;
+    return true;
+}
+
+std::string_view to_string(view v) { return v == view::caustics ? "caustics" : "height"; }
+
+std::string encode_view(const frame& f, view v, format fmt, const display_desc& d) {
+    const field& src = v == view::caustics ? f.e : f.h;
+    const int n = src.n;
+    if (fmt == format::npy) return encode_npy(src);
+    if (v == view::caustics) {
+        if (fmt == format::png) return encode_png_rgb8(n, n, tonemap_caustics(src, f.e_flat, d).data());
+        return encode_png_grey16(n, n, grey16_from(src, f.e_flat).data());
+    }
+    float peak = 0;
+    for (float x : src.v)
+        if (std::isfinite(x)) peak = std::max(peak, std::fabs(x));
+    double scale = std::max(static_cast<double>(peak), 1e-9);
+    if (fmt == format::png) return encode_png_rgb8(n, n, tonemap_height(src, scale).data());
+    std::vector<std::uint16_t> g(src.size());
+    for (std::size_t k = 0; k < g.size(); ++k)
+        g[k] = static_cast<std::uint16_t>(std::clamp(std::round((src.v[k] / scale + 1.0) * 32767.5), 0.0, 65535.0));
+    return encode_png_grey16(n, n, g.data());
+}
+
+} // namespace pond

@@ -1,0 +1,82 @@
+// tonemap.cpp: v = E / E_flat onto a water-tinted 8-bit ramp, the heightfield
+// onto a grey-blue ramp, and the 16-bit grey encoding (MODEL.md section 7).
+#include "image.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pond {
+
+namespace {
+struct rgb {
+    float r, g, b;
+};
+// The ramp: deep water, lit water, a bright caustic line.
+constexpr rgb ramp_stops[3] = {{8, 38, 58}, {40, 150, 170}, {235, 255, 250}};
+constexpr float ramp_mid = 0.6f;
+
+rgb ramp(float x) {
+    x = std::clamp(x, 0.0f, 1.0f);
+    const rgb& a = x < ramp_mid ? ramp_stops[0] : ramp_stops[1];
+    const rgb& b = x < ramp_mid ? ramp_stops[1] : ramp_stops[2];
+    float t = x < ramp_mid ? x / ramp_mid : (x - ramp_mid) / (1 - ramp_mid);
+    return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
+}
+
+std::uint8_t byte(float c) { return static_cast<std::uint8_t>(std::clamp(c + 0.5f, 0.0f, 255.0f)); }
+
+double display_norm(double e_flat) { return e_flat > 0 ? e_flat : 1.0; }
+} // namespace
+
+std::vector<std::uint8_t> tonemap_caustics(const field& e, double e_flat, const display_desc& d) {
+    const float inv = static_cast<float>(1.0 / display_norm(e_flat));
+    float lo = 0, span = 1;
+    if (d.stretch && !e.empty()) {
+        // Map [p1, p99] of v to [0, 2]: shows the shape of a low-contrast caustic.
+        std::vector<float> v(e.v);
+        auto at = [&](double q) {
+            auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+            std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+            return v[k] * inv;
+        };
+        float p1 = at(0.01), p99 = at(0.99);
+        if (p99 > p1) lo = p1, span = 0.5f * (p99 - p1);
+    }
+    const float exposure = static_cast<float>(d.exposure);
+    const float inv_gamma = static_cast<float>(1.0 / d.gamma);
+    constexpr float ln2 = 0.693147181f;
+    std::vector<std::uint8_t> out(e.size() * 3);
+    for (std::size_t k = 0; k < e.size(); ++k) {
+        float v = std::max(0.0f, (e.v[k] * inv - lo) / span);
+        if (!std::isfinite(v)) v = 0;
+        // 1 - 2^(-exposure v): the undisturbed floor (v = 1) sits at mid-ramp.
+        float x = std::pow(1.0f - std::exp(-ln2 * exposure * v), inv_gamma);
+        rgb c = ramp(x);
+        out[3 * k] = byte(c.r), out[3 * k + 1] = byte(c.g), out[3 * k + 2] = byte(c.b);
+    }
+    return out;
+}
+
+std::vector<std::uint8_t> tonemap_height(const field& h, double scale) {
+    std::vector<std::uint8_t> out(h.size() * 3);
+    const float inv = static_cast<float>(scale > 0 ? 1.0 / scale : 1.0);
+    for (std::size_t k = 0; k < h.size(); ++k) {
+        float x = std::clamp(0.5f + 0.5f * h.v[k] * inv, 0.0f, 1.0f);
+        if (!std::isfinite(x)) x = 0.5f;
+        out[3 * k] = byte(30 + 200 * x), out[3 * k + 1] = byte(50 + 195 * x), out[3 * k + 2] = byte(90 + 165 * x);
+    }
+    return out;
+}
+
+std::vector<std::uint16_t> grey16_from(const field& e, double e_flat) {
+    const double inv = 1.0 / display_norm(e_flat);
+    std::vector<std::uint16_t> out(e.size());
+    for (std::size_t k = 0; k < e.size(); ++k) {
+        double v = std::round(static_cast<double>(e.v[k]) * inv * 16384.0);
+        if (!std::isfinite(v)) v = 0;
+        out[k] = static_cast<std::uint16_t>(std::clamp(v, 0.0, 65535.0));
+    }
+    return out;
+}
+
+} // namespace pond

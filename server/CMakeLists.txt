@@ -1,0 +1,15 @@
+# server/: the render server (`pond serve`): Beast HTTP + WebSocket.
+#   pond_server   the library cli/ links; entry point in server.h
+#   pond-server   the same entry point as a program of its own (tests, bench)
+# Beast translation units are heavy: keep their number small.
+find_package(Boost 1.74 REQUIRED)
+
+add_library(pond_server STATIC
+  config.cpp protocol.cpp metrics.cpp pond.cpp renderer.cpp
+  listener.cpp http_session.cpp websocket_session.cpp server.cpp)
+target_include_directories(pond_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pond_server PUBLIC pond_render Boost::headers Threads::Threads)
+target_compile_definitions(pond_server PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+
+add_executable(pond-server main.cpp)
+target_link_libraries(pond-server PRIVATE pond_server)

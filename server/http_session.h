@@ -1,0 +1,61 @@
+// http_session.h: one HTTP connection: the REST API (/api/v1/...), health
+// and metrics, the static web client, and the upgrade of /ws to a
+// websocket_session on the same port. It reads one request at a time; a
+// render request is queued on the render thread and answered when done.
+#pragma once
+
+#include "server_state.h"
+
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace pond {
+
+namespace beast = boost::beast;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+class http_session : public session_base, public std::enable_shared_from_this<http_session> {
+  public:
+    using request = beast::http::request<beast::http::string_body>;
+    using response = beast::http::response<beast::http::string_body>;
+
+    http_session(tcp::socket&& socket, std::shared_ptr<server_state> state);
+    ~http_session() override;
+    void run();
+    void shutdown() override;
+
+  private:
+    void do_read();
+    void on_read(beast::error_code ec, std::size_t bytes);
+    void handle(request&& req);
+    void upgrade(request&& req);
+    void send(response&& res);
+    void on_write(bool close, beast::error_code ec, std::size_t bytes);
+    void do_close();
+
+    void rest_render(const request& req, nlohmann::json scene_json, format fmt, view v,
+                     std::optional<field> heightfield);
+    void send_error(const request& req, beast::http::status st, const std::string& code,
+                    const std::string& message, const std::string& field);
+    void send_json(const request& req, beast::http::status st, const nlohmann::json& j);
+    void serve_static(const request& req, const std::string& path);
+
+    beast::tcp_stream stream_;
+    beast::flat_buffer buffer_;
+    std::optional<beast::http::request_parser<beast::http::string_body>> parser_;
+    std::shared_ptr<server_state> state_;
+    std::shared_ptr<response> res_;
+    std::string peer_;
+    std::uint64_t session_id_ = 0;
+    bool busy_ = false;      // a request is being answered
+    bool stopping_ = false;  // close after the current response
+    unsigned version_ = 11;
+    bool keep_alive_ = true;
+};
+
+} // namespace pond

@@ -1,0 +1,411 @@
+// pond.cpp: the shared simulation of one pond, its render step on the render
+// thread and the registry of ponds (see pond.h).
+#include "pond.h"
+
+#include "core/heightfield.h"
+#include "log.h"
+#include "metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pond {
+namespace {
+
+using seconds_d = std::chrono::duration<double>;
+
+double ms_since(steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
+}
+
+scene calm_scene() {
+    scene s = parse_scene(nlohmann::json::object());
+    s.impulses.clear();
+    s.time = 0;
+    return s;
+}
+
+} // namespace
+
+void check_pond_name(const std::string& name) {
+    bool ok = !name.empty() && name.size() <= 64;
+    for (char c : name)
+        ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
+    if (!ok)
+        throw proto_error("bad_request", "pond",
+                          "pond: must be 1 to 64 of A-Z a-z 0-9 _ - ., got '" + name.substr(0, 80) + "'");
+}
+
+std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size) {
+    std::vector<std::uint8_t> out(static_cast<std::size_t>(size) * size * 3);
+    double scale = static_cast<double>(n) / size;
+    for (int y = 0; y < size; ++y) {
+        double sy = std::clamp((y + 0.5) * scale - 0.5, 0.0, n - 1.0);
+        int y0 = static_cast<int>(sy), y1 = std::min(y0 + 1, n - 1);
+        double fy = sy - y0;
+        for (int x = 0; x < size; ++x) {
+            double sx = std::clamp((x + 0.5) * scale - 0.5, 0.0, n - 1.0);
+            int x0 = static_cast<int>(sx), x1 = std::min(x0 + 1, n - 1);
+            double fx = sx - x0;
+            for (int c = 0; c < 3; ++c) {
+                auto px = [&](int i, int j) { return rgb[(static_cast<std::size_t>(j) * n + i) * 3 + c]; };
+                double v = (px(x0, y0) * (1 - fx) + px(x1, y0) * fx) * (1 - fy) +
+                           (px(x0, y1) * (1 - fx) + px(x1, y1) * fx) * fy;
+                out[(static_cast<std::size_t>(y) * size + x) * 3 + c] = static_cast<std::uint8_t>(std::lround(v));
+            }
+        }
+    }
+    return out;
+}
+
+pond::pond(std::string name, const server_limits& lim, std::function<void()> wake)
+    : name_(std::move(name)), lim_(lim), wake_(std::move(wake)), scene_(calm_scene()),
+      epoch_(steady_clock::now()), empty_since_(steady_clock::now()) {}
+
+double pond::pond_time_locked(steady_clock::time_point now) const {
+    return time0_ + seconds_d(now - epoch_).count();
+}
+
+void pond::prune_locked(double t) {
+    const auto& w = scene_.waves;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < scene_.impulses.size(); ++i) {
+        const impulse& im = scene_.impulses[i];
+        double tau = t - im.t;
+        bool dead = tau > 0 && std::abs(im.strength) * w.amplitude * std::exp(-w.beta * tau) < impulse_death_threshold;
+        if (dead) continue;
+        scene_.impulses[k] = im;
+        ids_[k] = ids_[i];
+        ++k;
+    }
+    scene_.impulses.resize(k);
+    ids_.resize(k);
+}
+
+void pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p) {
+    {
+        std::lock_guard lk(mu_);
+        viewers_[viewer] = viewer_entry{std::move(sink), p, {}, 0, 0};
+        empty_since_.reset();
+    }
+    wake_();
+}
+
+void pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
+    {
+        std::lock_guard lk(mu_);
+        auto it = viewers_.find(viewer);
+        if (it == viewers_.end()) return;
+        bool new_look = it->second.prefs.v != p.v || it->second.prefs.size != p.size;
+        it->second.prefs = p;
+        if (new_look || !p.paused) it->second.last_frame = 0; // send the current frame again
+    }
+    wake_();
+}
+
+void pond::leave(std::uint64_t viewer) {
+    std::lock_guard lk(mu_);
+    viewers_.erase(viewer);
+    if (viewers_.empty()) empty_since_ = steady_clock::now();
+}
+
+int pond::viewer_count() const {
+    std::lock_guard lk(mu_);
+    return static_cast<int>(viewers_.size());
+}
+
+std::optional<steady_clock::time_point> pond::empty_since() const {
+    std::lock_guard lk(mu_);
+    return empty_since_;
+}
+
+nlohmann::json pond::hello_json() const {
+    std::lock_guard lk(mu_);
+    scene s = scene_;
+    s.time = pond_time_locked(steady_clock::now());
+    return {{"pond", name_}, {"scene", to_json(s)}};
+}
+
+void pond::broadcast(const shared_msg& msg) {
+    std::vector<std::shared_ptr<viewer_sink>> sinks;
+    {
+        std::lock_guard lk(mu_);
+        for (auto& [id, v] : viewers_)
+            if (auto s = v.sink.lock()) sinks.push_back(std::move(s));
+    }
+    for (auto& s : sinks) s->deliver_text(msg);
+}
+
+nlohmann::json pond::add_impulse(const impulse_request& r, std::uint64_t viewer) {
+    nlohmann::json msg;
+    {
+        std::lock_guard lk(mu_);
+        auto now = steady_clock::now();
+        double t = pond_time_locked(now);
+        if (static_cast<int>(ids_.size()) >= lim_.max_pond_impulses) prune_locked(t);
+        if (static_cast<int>(ids_.size()) >= lim_.max_pond_impulses)
+            throw proto_error("pond_full", "",
+                              "pond: has " + std::to_string(ids_.size()) +
+                                  " live impulses, the limit is " + std::to_string(lim_.max_pond_impulses));
+        impulse im;
+        im.x = r.x * scene_.width;
+        im.y = r.y * scene_.width;
+        im.t = t;
+        im.strength = r.strength;
+        scene_.impulses.push_back(im);
+        std::uint64_t id = next_id_++;
+        ids_.push_back(id);
+        ++version_;
+        impulse_epoch_ = id;
+        // Render as soon as the frame rate cap allows: this is click-to-frame latency.
+        auto earliest = last_render_ + std::chrono::duration_cast<steady_clock::duration>(
+                                           seconds_d(1.0 / lim_.max_fps));
+        next_due_ = std::min(next_due_, std::max(now, earliest));
+        msg = {{"type", "impulse"}, {"id", id}, {"x", r.x}, {"y", r.y}, {"t", t},
+               {"strength", r.strength}, {"viewer", viewer}};
+        if (r.tag) msg["tag"] = *r.tag;
+    }
+    wake_();
+    broadcast(std::make_shared<const std::string>(msg.dump()));
+    return msg;
+}
+
+nlohmann::json pond::apply_patch(const nlohmann::json& patch, std::uint64_t viewer) {
+    nlohmann::json msg;
+    {
+        std::lock_guard lk(mu_);
+        auto now = steady_clock::now();
+        scene base = scene_;
+        base.time = pond_time_locked(now);
+        scene next;
+        try {
+            next = apply_scene_patch(base, patch, parse_options{});
+        } catch (const scene_error& e) {
+            std::string f = e.path().empty() ? "scene" : "scene." + e.path();
+            throw proto_error("bad_request", f, f + ": " + e.reason());
+        }
+        if (next.grid > lim_.live_max_grid)
+            throw proto_error("bad_request", "scene.grid",
+                              "scene.grid: a live pond allows at most " + std::to_string(lim_.live_max_grid) +
+                                  ", got " + std::to_string(next.grid));
+        if (static_cast<int>(next.impulses.size()) > lim_.max_pond_impulses)
+            throw proto_error("bad_request", "scene.impulses",
+                              "scene.impulses: a live pond allows at most " +
+                                  std::to_string(lim_.max_pond_impulses) + ", got " +
+                                  std::to_string(next.impulses.size()));
+        if (patch.contains("time")) {
+            time0_ = next.time;
+            epoch_ = now;
+        }
+        if (patch.contains("impulses")) {
+            ids_.clear();
+            for (std::size_t i = 0; i < next.impulses.size(); ++i) ids_.push_back(next_id_++);
+            impulse_epoch_ = next_id_ - 1;
+        }
+        scene_ = std::move(next);
+        ++version_;
+        next_due_ = now;
+        scene shown = scene_;
+        shown.time = pond_time_locked(now);
+        msg = {{"type", "scene"}, {"scene", to_json(shown)}, {"by", viewer}};
+    }
+    wake_();
+    broadcast(std::make_shared<const std::string>(msg.dump()));
+    return msg;
+}
+
+nlohmann::json pond::summary(bool with_scene) const {
+    std::lock_guard lk(mu_);
+    auto now = steady_clock::now();
+    nlohmann::json ids = nlohmann::json::array();
+    for (auto id : ids_) ids.push_back(id);
+    nlohmann::json j = {{"name", name_},
+                        {"viewers", viewers_.size()},
+                        {"frame", frame_no_},
+                        {"time", pond_time_locked(now)},
+                        {"impulses", ids},
+                        {"fps", render_fps_.load()},
+                        {"render_ms", render_ms_.load()}};
+    if (with_scene) {
+        scene s = scene_;
+        s.time = pond_time_locked(now);
+        j["scene"] = to_json(s);
+    }
+    return j;
+}
+
+shared_msg pond::encode(const frame& f, view v, int size, const nlohmann::json& meta,
+                        const std::string& backend) {
+    auto t0 = steady_clock::now();
+    if (v == view::height && f.h.empty()) v = view::caustics;
+    const field& src = v == view::height ? f.h : f.e;
+    std::string png;
+    if (size == src.n) {
+        png = encode_view(f, v, format::png); // the CLI's and REST's encoder
+    } else {
+        std::vector<std::uint8_t> rgb;
+        if (v == view::caustics) {
+            rgb = tonemap_caustics(src, f.e_flat, display_desc{});
+        } else {
+            float peak = 0; // the scale encode_view uses: +-max|h|
+            for (float x : src.v)
+                if (std::isfinite(x)) peak = std::max(peak, std::fabs(x));
+            rgb = tonemap_height(src, std::max(static_cast<double>(peak), 1e-9));
+        }
+        rgb = resize_rgb8(rgb, src.n, size);
+        png = encode_png_rgb8(size, size, rgb.data());
+    }
+    nlohmann::json m = meta;
+    m["width"] = size;
+    m["height"] = size;
+    m["format"] = "png";
+    m["view"] = std::string(to_string(v));
+    m["backend"] = backend;
+    auto out = std::make_shared<const std::string>(pack_frame(m, png));
+    server_metrics().frame_encoded(ms_since(t0));
+    return out;
+}
+
+void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
+    std::unique_lock lk(mu_);
+    int max_fps = 0;
+    for (auto it = viewers_.begin(); it != viewers_.end();) {
+        if (it->second.sink.expired()) {
+            it = viewers_.erase(it);
+            continue;
+        }
+        if (!it->second.prefs.paused) max_fps = std::max(max_fps, it->second.prefs.fps);
+        ++it;
+    }
+    if (viewers_.empty() && !empty_since_) empty_since_ = now;
+    if (max_fps == 0) return; // nobody is watching
+    auto period = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / max_fps));
+
+    bool changed = version_ != rendered_version_;
+    bool still = last_frame_ && last_flat_ && !changed; // a flat pond where nothing changed
+    if (!still && now >= next_due_) {
+        double t = pond_time_locked(now);
+        prune_locked(t);
+        scene snap = scene_;
+        snap.time = t;
+        std::vector<std::uint64_t> ids = ids_;
+        std::uint64_t ver = version_, epoch = impulse_epoch_;
+        last_render_ = now;
+        next_due_ = next_due_ + period < now ? now + period : next_due_ + period;
+        lk.unlock();
+
+        frame f;
+        try {
+            render_request rq;
+            rq.s = std::move(snap);
+            f = b.render(rq);
+        } catch (const std::exception& e) {
+            log_line("error: pond " + name_ + ": render failed: " + e.what());
+            server_metrics().error("render_failed");
+            lk.lock();
+            next_due_ = now + std::chrono::seconds(1);
+            next_wake = std::min(next_wake, next_due_);
+            return;
+        }
+        double total = f.total_ms();
+        server_metrics().frame_rendered(total, f.times);
+        render_ms_ = total;
+        if (fps_window_start_ == steady_clock::time_point{}) fps_window_start_ = now;
+        ++fps_window_frames_;
+        double win = seconds_d(now - fps_window_start_).count();
+        if (win >= 1.0) {
+            render_fps_ = fps_window_frames_ / win;
+            fps_window_start_ = now;
+            fps_window_frames_ = 0;
+        }
+        nlohmann::json passes = nlohmann::json::array();
+        for (auto& p : f.times) passes.push_back({{"name", p.name}, {"ms", p.ms}});
+        last_flat_ = f.plan.flat;
+        last_meta_ = {{"type", "frame"},
+                      {"time", t},
+                      {"method", std::string(to_string(f.plan.meth))},
+                      {"passes", passes},
+                      {"render_ms", total},
+                      {"plan", f.plan.to_json()},
+                      {"impulses", ids}};
+        last_frame_ = std::make_shared<const frame>(std::move(f));
+        cache_.clear();
+        frame_impulse_epoch_ = epoch;
+        lk.lock();
+        ++frame_no_;
+        last_meta_["frame"] = frame_no_;
+        rendered_version_ = ver;
+    }
+    if (!last_frame_) return;
+
+    // Hand the frame to every viewer that has not got it and may have it now.
+    std::map<std::pair<int, int>, std::vector<std::shared_ptr<viewer_sink>>> groups;
+    for (auto& [id, v] : viewers_) {
+        if (v.prefs.paused || v.last_frame >= frame_no_) continue;
+        bool fresh = v.impulse_epoch < frame_impulse_epoch_; // a frame with a new impulse goes at once
+        auto gap = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / v.prefs.fps)) -
+                   std::chrono::milliseconds(2);
+        if (!fresh && now - v.last_sent < gap) {
+            next_wake = std::min(next_wake, v.last_sent + gap);
+            continue;
+        }
+        auto sink = v.sink.lock();
+        if (!sink) continue;
+        int size = v.prefs.size ? v.prefs.size : last_frame_->e.n;
+        groups[{static_cast<int>(v.prefs.v), size}].push_back(std::move(sink));
+        v.last_frame = frame_no_;
+        v.last_sent = now;
+        v.impulse_epoch = frame_impulse_epoch_;
+    }
+    if (!(last_flat_ && version_ == rendered_version_)) next_wake = std::min(next_wake, next_due_);
+    std::uint64_t frame_no = frame_no_;
+    lk.unlock();
+
+    for (auto& [key, sinks] : groups) {
+        auto& msg = cache_[key];
+        if (!msg) msg = encode(*last_frame_, static_cast<view>(key.first), key.second, last_meta_, b.name());
+        for (auto& s : sinks) s->deliver_frame(msg, frame_no);
+    }
+}
+
+std::shared_ptr<pond> pond_registry::get_or_create(const std::string& name) {
+    std::lock_guard lk(mu_);
+    auto& p = ponds_[name];
+    if (!p) {
+        p = std::make_shared<pond>(name, lim_, wake_);
+        server_metrics().ponds = static_cast<int>(ponds_.size());
+        log_line("pond " + name + " created");
+    }
+    return p;
+}
+
+std::shared_ptr<pond> pond_registry::find(const std::string& name) const {
+    std::lock_guard lk(mu_);
+    auto it = ponds_.find(name);
+    return it == ponds_.end() ? nullptr : it->second;
+}
+
+std::vector<std::shared_ptr<pond>> pond_registry::all() const {
+    std::lock_guard lk(mu_);
+    std::vector<std::shared_ptr<pond>> out;
+    for (auto& [n, p] : ponds_) out.push_back(p);
+    return out;
+}
+
+void pond_registry::sweep(steady_clock::time_point now) {
+    std::lock_guard lk(mu_);
+    for (auto it = ponds_.begin(); it != ponds_.end();) {
+        auto since = it->second->empty_since();
+        if (since && now - *since >= std::chrono::duration_cast<steady_clock::duration>(
+                                         seconds_d(lim_.pond_linger_s))) {
+            log_line("pond " + it->first + " removed (no viewers for " +
+                     std::to_string(static_cast<int>(lim_.pond_linger_s)) + " s)");
+            it = ponds_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    server_metrics().ponds = static_cast<int>(ponds_.size());
+}
+
+} // namespace pond

@@ -1,0 +1,142 @@
+// pond.h: a pond is one named, shared simulation (scene, impulses, clock)
+// and the viewers watching it; the registry creates a pond on first join and
+// removes it a while after its last viewer leaves. Networking-free: a viewer
+// is reached only through viewer_sink, which must never block.
+#pragma once
+
+#include "core/backend.h"
+#include "io/image.h"
+#include "protocol.h"
+#include "server.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pond {
+
+using shared_msg = std::shared_ptr<const std::string>;
+using steady_clock = std::chrono::steady_clock;
+
+// A viewer connection as the pond sees it. Both calls are thread-safe and
+// return at once (the connection posts to its own strand).
+class viewer_sink {
+  public:
+    virtual ~viewer_sink() = default;
+    virtual void deliver_frame(shared_msg msg, std::uint64_t frame_no) = 0; // latest frame wins
+    virtual void deliver_text(shared_msg msg) = 0;
+};
+
+struct viewer_prefs {
+    view v = view::caustics;
+    int size = 0; // 0: the pond's grid
+    int fps = 30;
+    bool paused = false;
+};
+
+class pond {
+  public:
+    pond(std::string name, const server_limits& lim, std::function<void()> wake);
+    const std::string& name() const { return name_; }
+
+    void join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p);
+    void update_viewer(std::uint64_t viewer, const viewer_prefs& p);
+    void leave(std::uint64_t viewer);
+    int viewer_count() const;
+
+    // The server's hello fields of this pond: {pond, scene, limits}.
+    nlohmann::json hello_json() const;
+    // Adds an impulse at the current pond time; returns the broadcast message
+    // {type:"impulse", id, tag?, x, y, t, strength, viewer} after sending it
+    // to every viewer. Throws proto_error (pond_full).
+    nlohmann::json add_impulse(const impulse_request& r, std::uint64_t viewer);
+    // Applies a partial scene (network parse options), broadcasts {type:"scene"}.
+    // Throws proto_error with field "scene.<path>".
+    nlohmann::json apply_patch(const nlohmann::json& patch, std::uint64_t viewer);
+    void broadcast(const shared_msg& msg);
+    nlohmann::json summary(bool with_scene) const; // REST /api/v1/ponds
+    double render_ms() const { return render_ms_.load(); }
+    double render_fps() const { return render_fps_.load(); }
+
+    // Render thread only: renders when due and hands the frame to the viewers
+    // that should get it. Lowers `next_wake` to when it next needs the thread.
+    void step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake);
+    // For the registry's sweep: when the last viewer left (nullopt: has viewers).
+    std::optional<steady_clock::time_point> empty_since() const;
+
+  private:
+    struct viewer_entry {
+        std::weak_ptr<viewer_sink> sink;
+        viewer_prefs prefs;
+        steady_clock::time_point last_sent{};
+        std::uint64_t last_frame = 0;       // frame number last handed over
+        std::uint64_t impulse_epoch = 0;    // newest impulse it has seen in a frame
+    };
+    double pond_time_locked(steady_clock::time_point now) const;
+    void prune_locked(double t);
+    shared_msg encode(const frame& f, view v, int size, const nlohmann::json& meta, const std::string& backend);
+
+    const std::string name_;
+    const server_limits lim_;
+    std::function<void()> wake_;
+
+    mutable std::mutex mu_;
+    scene scene_;
+    std::vector<std::uint64_t> ids_; // parallel to scene_.impulses
+    std::uint64_t next_id_ = 1;
+    steady_clock::time_point epoch_;
+    double time0_ = 0;
+    std::uint64_t version_ = 1, rendered_version_ = 0;
+    std::uint64_t impulse_epoch_ = 0;
+    std::map<std::uint64_t, viewer_entry> viewers_;
+    std::optional<steady_clock::time_point> empty_since_;
+    steady_clock::time_point next_due_{};
+    steady_clock::time_point last_render_{};
+    std::uint64_t frame_no_ = 0;
+    bool resend_ = false;
+
+    // Render thread only (no lock): the last frame and its encodings.
+    std::shared_ptr<const frame> last_frame_;
+    nlohmann::json last_meta_;
+    bool last_flat_ = false;
+    std::uint64_t frame_impulse_epoch_ = 0;
+    std::map<std::pair<int, int>, shared_msg> cache_; // (view, size) -> message of frame_no_
+    std::string backend_name_;
+
+    std::atomic<double> render_ms_{0};
+    std::atomic<double> render_fps_{0};
+    steady_clock::time_point fps_window_start_{};
+    int fps_window_frames_ = 0;
+};
+
+class pond_registry {
+  public:
+    pond_registry(const server_limits& lim, std::function<void()> wake) : lim_(lim), wake_(std::move(wake)) {}
+    std::shared_ptr<pond> get_or_create(const std::string& name);
+    std::shared_ptr<pond> find(const std::string& name) const;
+    std::vector<std::shared_ptr<pond>> all() const;
+    void sweep(steady_clock::time_point now);
+
+  private:
+    const server_limits lim_;
+    std::function<void()> wake_;
+    mutable std::mutex mu_;
+    std::map<std::string, std::shared_ptr<pond>> ponds_;
+};
+
+// "default", or 1..64 of [A-Za-z0-9_.-]; throws proto_error (field "pond").
+void check_pond_name(const std::string& name);
+
+// Bilinear resize of an RGB8 image, n x n -> size x size.
+std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size);
+
+} // namespace pond

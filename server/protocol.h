@@ -1,0 +1,86 @@
+// protocol.h: protocol v1 of the live pond (proto/ws/README.md): the client
+// messages, parsed and validated field by field, and the helpers that build
+// the server's replies. No networking here, so it is tested on its own.
+#pragma once
+
+#include "core/field.h"
+#include "io/image.h"
+#include "server.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace pond {
+
+inline constexpr int protocol_version = 1;
+inline constexpr int min_view_size = 64, max_view_size = 1024;
+
+// A user error: `code` is machine-readable (bad_request, rate_limited, ...),
+// `field` names the offending field ("x", "scene.water.scattering"), the
+// message reads "x: must be in [0, 1], got 3".
+class proto_error : public std::runtime_error {
+  public:
+    proto_error(std::string code, std::string field, const std::string& message)
+        : std::runtime_error(message), code_(std::move(code)), field_(std::move(field)) {}
+    const std::string& code() const { return code_; }
+    const std::string& field() const { return field_; }
+
+  private:
+    std::string code_;
+    std::string field_;
+};
+
+enum class client_type { hello, impulse, scene, view, ack, pause, resume };
+
+struct view_request {
+    std::optional<view> v;
+    std::optional<int> size;
+    std::optional<int> fps;
+};
+
+struct impulse_request {
+    double x = 0.5, y = 0.5; // pond coordinates, 0..1
+    double strength = 1.0;
+    std::optional<std::int64_t> tag;
+};
+
+struct client_message {
+    client_type type = client_type::hello;
+    std::optional<std::string> token;  // hello
+    view_request view;                  // hello, view
+    impulse_request imp;                // impulse
+    nlohmann::json scene_patch;         // scene
+    std::uint64_t frame = 0;            // ack
+};
+
+// Throws proto_error. `max_fps` bounds hello.fps and view.fps.
+client_message parse_client_message(std::string_view text, int max_fps);
+// The impulse fields of an object (a WS impulse or a REST POST body); `allowed`
+// lists the keys besides x, y, strength, tag that the caller accepts.
+impulse_request parse_impulse_fields(const nlohmann::json& j,
+                                     std::initializer_list<std::string_view> allowed = {});
+
+// {"type":"error","code","message","field"}
+std::string ws_error_json(const std::string& code, const std::string& message,
+                          const std::string& field);
+// {"error":{"code","message","field"}}
+std::string rest_error_json(const std::string& code, const std::string& message,
+                            const std::string& field);
+
+// The frame message: 4-byte little-endian length L, L bytes of JSON, the PNG.
+std::string pack_frame(const nlohmann::json& meta, std::string_view png);
+
+// REST helpers.
+std::string base64_decode(std::string_view in); // throws proto_error (field "heightfield")
+// "heightfield": base64 of a .npy file, or a nested N x N array of numbers.
+field parse_heightfield(const nlohmann::json& j, int max_grid);
+
+// Percent-decodes a URL path or query component; false on a malformed escape.
+bool percent_decode(std::string_view in, std::string& out, bool plus_is_space);
+
+} // namespace pond

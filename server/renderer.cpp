@@ -1,0 +1,107 @@
+// renderer.cpp: the render thread loop (see renderer.h).
+#include "renderer.h"
+
+#include "log.h"
+#include "select.h"
+
+namespace pond {
+
+renderer::renderer(std::string which, const server_limits& lim) : which_(std::move(which)), lim_(lim) {}
+
+renderer::~renderer() { stop(); }
+
+void renderer::start(std::function<void(const std::string&)> on_failure) {
+    thread_ = std::thread([this, f = std::move(on_failure)] { run(f); });
+}
+
+void renderer::stop() {
+    {
+        std::lock_guard lk(mu_);
+        stopping_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+}
+
+void renderer::wake() {
+    {
+        std::lock_guard lk(mu_);
+        kicked_ = true;
+    }
+    cv_.notify_one();
+}
+
+bool renderer::submit(job j) {
+    {
+        std::lock_guard lk(mu_);
+        if (stopping_ || !ready_ || static_cast<int>(jobs_.size()) >= lim_.rest_queue) return false;
+        jobs_.push_back(std::move(j));
+    }
+    cv_.notify_one();
+    return true;
+}
+
+std::string renderer::backend_name() const {
+    std::lock_guard lk(mu_);
+    return backend_name_;
+}
+std::string renderer::renderer_name() const {
+    std::lock_guard lk(mu_);
+    return renderer_name_;
+}
+std::string renderer::note() const {
+    std::lock_guard lk(mu_);
+    return note_;
+}
+
+void renderer::run(std::function<void(const std::string&)> on_failure) {
+    std::unique_ptr<backend> b;
+    try {
+        backend_choice c = make_backend(which_);
+        b = std::move(c.chosen);
+        std::lock_guard lk(mu_);
+        backend_name_ = b->name();
+        renderer_name_ = b->renderer();
+        note_ = c.note;
+    } catch (const std::exception& e) {
+        log_line(std::string("error: no renderer: ") + e.what());
+        on_failure(e.what());
+        return;
+    }
+    ready_ = true;
+    log_line("renderer: backend " + backend_name() + " (" + renderer_name() + ")" +
+             (note().empty() ? "" : "; " + note()));
+
+    auto next_sweep = steady_clock::now();
+    for (;;) {
+        job j;
+        {
+            std::lock_guard lk(mu_);
+            if (!jobs_.empty()) {
+                j = std::move(jobs_.front());
+                jobs_.pop_front();
+            } else if (stopping_) {
+                break;
+            }
+        }
+        if (j) j(*b); // one REST job per round, then the ponds
+
+        auto now = steady_clock::now();
+        auto next_wake = now + std::chrono::seconds(1);
+        if (ponds_) {
+            for (auto& p : ponds_->all()) p->step(*b, now, next_wake);
+            if (now >= next_sweep) {
+                ponds_->sweep(now);
+                next_sweep = now + std::chrono::seconds(1);
+            }
+        }
+        std::unique_lock lk(mu_);
+        if (!jobs_.empty() || stopping_) continue;
+        cv_.wait_until(lk, std::min(next_wake, next_sweep), [this] { return kicked_ || stopping_ || !jobs_.empty(); });
+        kicked_ = false;
+    }
+    ready_ = false;
+    b.reset(); // the GL context dies on the thread that made it
+}
+
+} // namespace pond

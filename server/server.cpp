@@ -1,0 +1,114 @@
+// server.cpp: run_server(): wires the renderer, the pond registry, the
+// listener and the network threads together, and stops cleanly on
+// SIGINT/SIGTERM (stop accepting, close viewers with going_away, finish
+// in-flight REST renders, exit 0; a hard stop after shutdown_grace_s).
+#include "listener.h"
+#include "log.h"
+#include "server.h"
+#include "server_state.h"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/signal_set.hpp>
+
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+namespace pond {
+
+int run_server(const server_config& cfg) {
+    if (cfg.show_help) {
+        std::cout << server_usage();
+        return 0;
+    }
+    net::io_context ioc{cfg.threads};
+    auto state = std::make_shared<server_state>(cfg);
+
+    std::error_code fec;
+    std::string web = cfg.web_dir.empty() ? "web" : cfg.web_dir;
+    auto canon = std::filesystem::canonical(web, fec);
+    if (!fec && std::filesystem::is_directory(canon)) {
+        state->web_dir = canon.string();
+        log_line("web client: " + state->web_dir);
+    } else if (!cfg.web_dir.empty()) {
+        log_line("error: --web " + cfg.web_dir + ": not a directory");
+        return 1;
+    } else {
+        log_line("web client: none (no ./web; pass --web DIR)");
+    }
+
+    renderer rend(cfg.backend, cfg.limits);
+    pond_registry ponds(cfg.limits, [&rend] { rend.wake(); });
+    rend.attach(&ponds);
+    state->render = &rend;
+    state->ponds = &ponds;
+
+    std::shared_ptr<listener> lst;
+    try {
+        boost::system::error_code ec;
+        auto addr = net::ip::make_address(cfg.host, ec);
+        if (ec) throw std::runtime_error("--listen: '" + cfg.host + "' is not an IP address");
+        lst = std::make_shared<listener>(ioc, tcp::endpoint{addr, cfg.port}, state);
+    } catch (const std::exception& e) {
+        log_line("error: cannot listen on " + cfg.host + ":" + std::to_string(cfg.port) + ": " + e.what());
+        return 1;
+    }
+    auto ep = lst->local_endpoint();
+    std::string shown_host = ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
+    // Tests and scripts parse this line for the port (--listen HOST:0).
+    log_line("listening on http://" + shown_host + ":" + std::to_string(ep.port()) + " (backend " + cfg.backend +
+             ", token " + (cfg.token.empty() ? "off" : "on") + ", " + std::to_string(cfg.threads) + " threads)");
+
+    std::atomic<int> exit_code{0};
+    std::mutex stop_mu;
+    std::condition_variable stop_cv;
+    bool stop_done = false;
+    std::thread watchdog;
+    net::signal_set signals(ioc, SIGINT, SIGTERM);
+
+    auto begin_shutdown = [&](const std::string& why) {
+        if (state->stopping.exchange(true)) return;
+        log_line("stopping: " + why);
+        signals.cancel();
+        lst->stop();
+        state->shutdown_all();
+        watchdog = std::thread([&] {
+            std::unique_lock lk(stop_mu);
+            if (!stop_cv.wait_for(lk, std::chrono::duration<double>(cfg.limits.shutdown_grace_s),
+                                  [&] { return stop_done; })) {
+                log_line("stopping: grace period over, closing what is left");
+                ioc.stop();
+            }
+        });
+    };
+
+    signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+        if (ec) return;
+        net::post(ioc, [&, sig] { begin_shutdown(sig == SIGTERM ? "SIGTERM" : "SIGINT"); });
+    });
+    rend.start([&](const std::string& why) {
+        exit_code = 1;
+        net::post(ioc, [&, why] { begin_shutdown("no renderer: " + why); });
+    });
+    lst->run();
+
+    std::vector<std::thread> pool;
+    for (int i = 1; i < cfg.threads; ++i) pool.emplace_back([&] { ioc.run(); });
+    ioc.run();
+    for (auto& t : pool) t.join();
+    {
+        std::lock_guard lk(stop_mu);
+        stop_done = true;
+    }
+    stop_cv.notify_all();
+    if (watchdog.joinable()) watchdog.join();
+    rend.stop();
+    log_line("stopped");
+    return exit_code;
+}
+
+} // namespace pond

@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "scene_args.h"
 
+#include "io/image.h"
 #include "select.h"
 
 #include <algorithm>
@@ -120,6 +121,26 @@ int bench_command(const args& a_in) {
         std::printf("| %s | %s | %d | %.2f | %.1f | %d | %s |\n", r.backend.c_str(), r.method.c_str(), r.grid,
                     r.median_ms, r.median_ms > 0 ? 1000.0 / r.median_ms : 0.0, r.runs, ps.c_str());
     }
+    // Output encoding of one frame per grid (CPU, default display), median of 21.
+    std::printf("\n| output | grid | median ms | bytes |\n|---|---:|---:|---:|\n");
+    for (int n : grids) {
+        scene s = sa.s;
+        s.grid = n;
+        render_request rq;
+        rq.s = s;
+        frame f = make_cpu_backend()->render(rq);
+        for (format fmt : {format::png, format::png16, format::npy}) {
+            std::vector<double> t;
+            std::size_t bytes = 0;
+            for (int k = 0; k < 21; ++k) {
+                auto t0 = std::chrono::steady_clock::now();
+                bytes = encode_view(f, view::caustics, fmt).size();
+                t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            }
+            std::printf("| %s | %d | %.3f | %zu |\n", std::string(to_string(fmt)).c_str(), n, median(t), bytes);
+        }
+    }
+
     std::string csv = opt("--csv", "");
     if (!csv.empty()) {
         std::ofstream out(csv);

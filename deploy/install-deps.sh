@@ -13,7 +13,7 @@ profile="${1:-all}"
 
 runtime=(
   libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libglvnd0
-  libpng16-16 libboost-system1.74.0 ca-certificates
+  libopengl0 libpng16-16 libboost-system1.74.0 ca-certificates
 )
 build=(
   build-essential cmake ninja-build pkg-config git
@@ -21,7 +21,7 @@ build=(
   libpng-dev libegl-dev libgles-dev libgl-dev catch2
 )
 test=(
-  python3 python3-numpy python3-websockets curl chromium
+  python3 python3-numpy python3-websockets python3-jsonschema curl chromium
 )
 deploy=(
   podman runc debootstrap nginx-light python3 python3-websockets python3-yaml curl

@@ -1,7 +1,12 @@
-// png.cpp: PNG encode and decode through libpng, in memory. libpng reports
-// errors by longjmp; no C++ object is created between setjmp and the calls
-// that may jump, so nothing is skipped.
+// png.cpp: PNG in memory. Encoding writes the container itself over zlib, in
+// parallel slices (speed matters: every streamed frame is one). Decoding goes
+// through libpng, which reports errors by longjmp; no C++ object is created
+// between setjmp and the calls that may jump, so nothing is skipped.
 #include "image.h"
+
+#include "../core/parallel.h"
+
+#include <algorithm>
 
 #include <csetjmp>
 #include <cstring>
@@ -12,12 +17,6 @@ namespace pond {
 
 namespace {
 
-void write_to_string(png_structp png, png_bytep data, png_size_t len) {
-    auto* out = static_cast<std::string*>(png_get_io_ptr(png));
-    out->append(reinterpret_cast<const char*>(data), len);
-}
-void no_flush(png_structp) {}
-
 struct error_slot {
     char message[256] = "";
 };
@@ -27,31 +26,6 @@ void on_error(png_structp png, png_const_charp msg) {
     png_longjmp(png, 1);
 }
 void on_warning(png_structp, png_const_charp) {}
-
-// rows: `height` pointers to rows of `bytes_per_row` bytes.
-bool encode(std::string& out, int width, int height, int bit_depth, int color_type,
-            png_bytep* rows, error_slot& err) {
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, on_error, on_warning);
-    if (!png) return false;
-    png_infop info = png_create_info_struct(png);
-    if (!info || setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        return false;
-    }
-    png_set_write_fn(png, &out, write_to_string, no_flush);
-    // Speed over size: frames are streamed, not archived. Measured in docs/core.md.
-    png_set_compression_level(png, 1);
-    png_set_compression_strategy(png, Z_RLE);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
-                 bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    png_write_image(png, rows);
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
-    return true;
-}
 
 struct read_cursor {
     const unsigned char* data;
@@ -66,32 +40,114 @@ void read_from_memory(png_structp png, png_bytep out, png_size_t len) {
 
 } // namespace
 
-std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb) {
-    std::string out;
-    out.reserve(static_cast<std::size_t>(width) * height + 1024);
-    std::vector<png_bytep> rows(static_cast<std::size_t>(height));
-    for (int y = 0; y < height; ++y)
-        rows[static_cast<std::size_t>(y)] = const_cast<png_bytep>(rgb + static_cast<std::size_t>(y) * width * 3);
-    error_slot err;
-    if (!encode(out, width, height, 8, PNG_COLOR_TYPE_RGB, rows.data(), err))
-        throw io_error(std::string("png: ") + err.message);
+namespace {
+
+void put32(std::string& out, std::uint32_t v) {
+    out += static_cast<char>(v >> 24), out += static_cast<char>(v >> 16);
+    out += static_cast<char>(v >> 8), out += static_cast<char>(v);
+}
+
+void put_chunk(std::string& out, const char type[4], std::string_view data) {
+    put32(out, static_cast<std::uint32_t>(data.size()));
+    std::size_t at = out.size();
+    out.append(type, 4);
+    out.append(data);
+    uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(out.data() + at), static_cast<uInt>(4 + data.size()));
+    put32(out, static_cast<std::uint32_t>(crc));
+}
+
+// Writes a PNG of `height` rows of `row_bytes` bytes. Rows are filtered with
+// "Up" (type 2), and the zlib stream is deflated in slices on the worker pool:
+// each slice is raw deflate ended by a sync flush (so slices concatenate), the
+// Adler-32 checksums are combined. Level 1 with run-length matching: frames are
+// streamed, not archived (docs/core.md has the measurements).
+std::string write_png(int width, int height, int bit_depth, int color_type, int row_bytes,
+                      const std::uint8_t* pixels) {
+    const std::size_t stride = static_cast<std::size_t>(row_bytes) + 1;
+    std::string filtered(stride * static_cast<std::size_t>(height), '\0');
+    const int slices = std::max(1, std::min(worker_count(), height / 64));
+    std::vector<std::string> packed(static_cast<std::size_t>(slices));
+    std::vector<uLong> adler(static_cast<std::size_t>(slices));
+    std::vector<std::size_t> length(static_cast<std::size_t>(slices));
+    bool failed = false;
+    parallel_for(slices, [&](int s0, int s1) {
+        for (int sl = s0; sl < s1; ++sl) {
+            int y0 = static_cast<int>(static_cast<long long>(height) * sl / slices);
+            int y1 = static_cast<int>(static_cast<long long>(height) * (sl + 1) / slices);
+            for (int y = y0; y < y1; ++y) {
+                auto* dst = reinterpret_cast<std::uint8_t*>(filtered.data()) + stride * static_cast<std::size_t>(y);
+                const std::uint8_t* cur = pixels + static_cast<std::size_t>(y) * row_bytes;
+                dst[0] = 2; // Up
+                if (y == 0) std::memcpy(dst + 1, cur, static_cast<std::size_t>(row_bytes));
+                else {
+                    const std::uint8_t* up = cur - row_bytes;
+                    for (int k = 0; k < row_bytes; ++k) dst[1 + k] = static_cast<std::uint8_t>(cur[k] - up[k]);
+                }
+            }
+            const auto* in = reinterpret_cast<const Bytef*>(filtered.data()) + stride * static_cast<std::size_t>(y0);
+            const std::size_t in_len = stride * static_cast<std::size_t>(y1 - y0);
+            std::size_t idx = static_cast<std::size_t>(sl);
+            adler[idx] = adler32(adler32(0L, nullptr, 0), in, static_cast<uInt>(in_len));
+            length[idx] = in_len;
+            z_stream z{};
+            if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) {
+                failed = true;
+                continue;
+            }
+            std::string& out = packed[idx];
+            out.resize(deflateBound(&z, static_cast<uLong>(in_len)) + 16);
+            z.next_in = const_cast<Bytef*>(in);
+            z.avail_in = static_cast<uInt>(in_len);
+            z.next_out = reinterpret_cast<Bytef*>(out.data());
+            z.avail_out = static_cast<uInt>(out.size());
+            int rc = deflate(&z, sl + 1 == slices ? Z_FINISH : Z_SYNC_FLUSH);
+            if (rc != (sl + 1 == slices ? Z_STREAM_END : Z_OK) || z.avail_in != 0) failed = true;
+            out.resize(out.size() - z.avail_out);
+            deflateEnd(&z);
+        }
+    });
+    if (failed) throw io_error("png: deflate failed");
+    uLong sum = adler[0];
+    for (std::size_t k = 1; k < adler.size(); ++k)
+        sum = adler32_combine(sum, adler[k], static_cast<z_off_t>(length[k]));
+
+    std::string idat;
+    std::size_t total = 6;
+    for (const std::string& p : packed) total += p.size();
+    idat.reserve(total);
+    idat += static_cast<char>(0x78), idat += static_cast<char>(0x01); // zlib header: deflate, 32K window, fastest
+    for (const std::string& p : packed) idat += p;
+    put32(idat, static_cast<std::uint32_t>(sum));
+
+    std::string out("\x89PNG\r\n\x1a\n", 8);
+    out.reserve(idat.size() + 64);
+    std::string ihdr;
+    put32(ihdr, static_cast<std::uint32_t>(width));
+    put32(ihdr, static_cast<std::uint32_t>(height));
+    ihdr += static_cast<char>(bit_depth), ihdr += static_cast<char>(color_type);
+    ihdr += '\0', ihdr += '\0', ihdr += '\0'; // deflate, adaptive filtering, no interlace
+    put_chunk(out, "IHDR", ihdr);
+    put_chunk(out, "IDAT", idat);
+    put_chunk(out, "IEND", {});
     return out;
 }
 
+} // namespace
+
+std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb) {
+    if (width < 1 || height < 1) throw io_error("png: empty image");
+    return write_png(width, height, 8, 2, width * 3, rgb);
+}
+
 std::string encode_png_grey16(int width, int height, const std::uint16_t* grey) {
+    if (width < 1 || height < 1) throw io_error("png: empty image");
     // PNG stores 16-bit samples big-endian.
     std::vector<std::uint8_t> be(static_cast<std::size_t>(width) * height * 2);
     for (std::size_t k = 0; k < be.size() / 2; ++k) {
         be[2 * k] = static_cast<std::uint8_t>(grey[k] >> 8);
         be[2 * k + 1] = static_cast<std::uint8_t>(grey[k] & 0xff);
     }
-    std::vector<png_bytep> rows(static_cast<std::size_t>(height));
-    for (int y = 0; y < height; ++y) rows[static_cast<std::size_t>(y)] = be.data() + static_cast<std::size_t>(y) * width * 2;
-    std::string out;
-    error_slot err;
-    if (!encode(out, width, height, 16, PNG_COLOR_TYPE_GRAY, rows.data(), err))
-        throw io_error(std::string("png: ") + err.message);
-    return out;
+    return write_png(width, height, 16, 0, width * 2, be.data());
 }
 
 png_image decode_png(std::string_view bytes) {

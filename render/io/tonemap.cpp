@@ -3,6 +3,7 @@
 #include "image.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace pond {
@@ -28,6 +29,34 @@ std::uint8_t byte(float c) { return static_cast<std::uint8_t>(std::clamp(c + 0.5
 double display_norm(double e_flat) { return e_flat > 0 ? e_flat : 1.0; }
 } // namespace
 
+namespace {
+// The ramp as a table over s = sqrt(v / v_max): dense where the curve is steep
+// (near v = 0), one evaluation of exp and pow per entry instead of per pixel.
+constexpr int lut_size = 4096;
+constexpr float lut_vmax = 16.0f; // 1 - 2^-16: the top of the ramp
+
+struct ramp_table {
+    double exposure = -1, gamma = -1;
+    std::array<std::array<std::uint8_t, 3>, lut_size> rgb{};
+};
+
+const ramp_table& table_for(double exposure, double gamma) {
+    thread_local ramp_table t;
+    if (t.exposure == exposure && t.gamma == gamma) return t;
+    constexpr double ln2 = 0.69314718055994531;
+    for (int k = 0; k < lut_size; ++k) {
+        double sk = static_cast<double>(k) / (lut_size - 1);
+        double v = lut_vmax * sk * sk;
+        // 1 - 2^(-exposure v): the undisturbed floor (v = 1) sits at mid-ramp.
+        double x = std::pow(1.0 - std::exp(-ln2 * exposure * v), 1.0 / gamma);
+        rgb c = ramp(static_cast<float>(x));
+        t.rgb[static_cast<std::size_t>(k)] = {byte(c.r), byte(c.g), byte(c.b)};
+    }
+    t.exposure = exposure, t.gamma = gamma;
+    return t;
+}
+} // namespace
+
 std::vector<std::uint8_t> tonemap_caustics(const field& e, double e_flat, const display_desc& d) {
     const float inv = static_cast<float>(1.0 / display_norm(e_flat));
     float lo = 0, span = 1;
@@ -42,17 +71,15 @@ std::vector<std::uint8_t> tonemap_caustics(const field& e, double e_flat, const 
         float p1 = at(0.01), p99 = at(0.99);
         if (p99 > p1) lo = p1, span = 0.5f * (p99 - p1);
     }
-    const float exposure = static_cast<float>(d.exposure);
-    const float inv_gamma = static_cast<float>(1.0 / d.gamma);
-    constexpr float ln2 = 0.693147181f;
+    const ramp_table& t = table_for(d.exposure, d.gamma);
+    const float scale = inv / span / lut_vmax, offset = lo / span / lut_vmax;
     std::vector<std::uint8_t> out(e.size() * 3);
     for (std::size_t k = 0; k < e.size(); ++k) {
-        float v = std::max(0.0f, (e.v[k] * inv - lo) / span);
-        if (!std::isfinite(v)) v = 0;
-        // 1 - 2^(-exposure v): the undisturbed floor (v = 1) sits at mid-ramp.
-        float x = std::pow(1.0f - std::exp(-ln2 * exposure * v), inv_gamma);
-        rgb c = ramp(x);
-        out[3 * k] = byte(c.r), out[3 * k + 1] = byte(c.g), out[3 * k + 2] = byte(c.b);
+        float u = e.v[k] * scale - offset; // v / v_max
+        if (!(u > 0)) u = 0; // also NaN
+        float s = u < 1 ? std::sqrt(u) : 1.0f;
+        const auto& c = t.rgb[static_cast<std::size_t>(s * (lut_size - 1) + 0.5f)];
+        out[3 * k] = c[0], out[3 * k + 1] = c[1], out[3 * k + 2] = c[2];
     }
     return out;
 }

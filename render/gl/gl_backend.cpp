@@ -10,6 +10,7 @@
 #include "passes/passes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -111,7 +112,10 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
     wave_sources src;
     if (!rq.heightfield) src = collect_wave_sources(s);
     frame f;
-    f.plan = make_plan(s, src, rq.heightfield != nullptr);
+    double bound = -1; // |h| bound of a given heightfield, as the CPU backend takes it
+    if (rq.heightfield)
+        for (float x : rq.heightfield->v) bound = std::max(bound, static_cast<double>(std::fabs(x)));
+    f.plan = make_plan(s, src, rq.heightfield != nullptr, bound);
     if (rq.pattern) f.plan.light_pattern = s.effects.light_pattern;
     const int n = s.grid;
     const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
@@ -146,14 +150,20 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
     static const field empty_field;
     static const surface_terms empty_st;
     method_inputs host{s,  rq.heightfield ? *rq.heightfield : empty_field,
-                       empty_st, empty_field, fl, f.plan.lobe, delta, f.plan.absorption};
+                       empty_st, empty_field, fl, f.plan.lobe, delta, f.plan.absorption,
+                       f.plan.normalise_footprints};
     gl::frame_inputs in{s, f.plan, src, fl, n, delta, host};
 
     res.h.ensure(n, GL_R32F);
     res.surface.ensure(n, GL_RGBA32F);
     res.e.ensure(cells * sizeof(float));
     bool h_ready = false, pattern_ready = false;
-    std::optional<paper8_tables> tables8;
+    std::optional<exact_window> window;
+    auto zero_h = [&] { // a flat pond has no heightfield pass
+        std::vector<float> zero(cells, 0.0f);
+        res.h.upload_r32f(zero.data());
+        h_ready = true;
+    };
 
     for (const pass_desc& pass : f.plan.passes) {
         const std::string& name = pass.name;
@@ -169,11 +179,7 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             t.end();
             pattern_ready = true;
         } else if (name == "surface") {
-            if (!h_ready) { // a flat pond
-                std::vector<float> zero(cells, 0.0f);
-                res.h.upload_r32f(zero.data());
-                h_ready = true;
-            }
+            if (!h_ready) zero_h();
             if (f.plan.light_pattern && !pattern_ready) { // a pattern the plan did not list
                 t.begin("pattern");
                 upload_pattern(rq, s);
@@ -183,13 +189,16 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             t.begin(name);
             gl::run_surface(res, in);
             t.end();
-        } else if (name == "exact") {
+        } else if (name == "exact.normalise" || name == "exact") {
             t.begin(name);
-            exact_window w = gl::run_exact(res, in);
+            if (!window) window = gl::exact_window_gl(res, in);
+            if (name == "exact") gl::run_exact(res, in, *window);
+            else gl::run_exact_normalise(res, in, *window);
             t.end();
-            f.stats["exact_window"] = {{"radius_cells", w.radius},
-                                       {"lobe_radius_m", w.lobe_radius},
-                                       {"max_displacement_m", w.max_displacement}};
+            if (name == "exact")
+                f.stats["exact_window"] = {{"radius_cells", window->radius},
+                                           {"lobe_radius_m", window->lobe_radius},
+                                           {"max_displacement_m", window->max_displacement}};
         } else if (name == "splat.deposit") {
             if (!float_atomics)
                 throw std::runtime_error(
@@ -205,20 +214,17 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             t.begin(name);
             gl::run_paper(res, in);
             t.end();
-        } else if (name == "paper8.surface") {
+        } else if (name == "paper8") {
             t.begin(name);
-            tables8 = make_paper8_tables(host, src);
-            gl::run_paper8_surface(res, in, *tables8);
+            if (!h_ready) zero_h();
+            if (f.plan.light_pattern && !pattern_ready) upload_pattern(rq, s);
+            const paper8_tables tables = make_paper8_tables(host, src);
+            gl::run_paper8(res, in, tables);
             t.end();
-            f.stats["paper8"] = {{"h_bound", tables8->h_bound},
-                                 {"g_bound", tables8->g_bound},
-                                 {"f_bound", tables8->f_bound},
-                                 {"e_bound", tables8->e_bound}};
-        } else if (name == "paper8.convolve") {
-            if (!tables8) throw std::logic_error("gl: paper8.convolve before paper8.surface");
-            t.begin(name);
-            gl::run_paper8_convolve(res, in, *tables8);
-            t.end();
+            f.stats["paper8"] = {{"h_bound", tables.h_bound},
+                                 {"g_bound", tables.g_bound},
+                                 {"f_bound", tables.f_bound},
+                                 {"e_bound", tables.e_bound}};
         } else if (name == "reference") {
             throw std::runtime_error("method reference runs on the CPU backend only");
         } else {

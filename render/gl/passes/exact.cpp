@@ -1,11 +1,29 @@
-// exact.cpp: the exact gather on the GPU. The window rule is the CPU's own
+// exact.cpp: the exact method on the GPU. The window rule is the CPU's own
 // (exact_window_for); it needs the frame's extremes of h and Lt, so the
-// surface terms are read back once (a few MB at most) and handed to it.
+// surface terms are read back once and handed to it. Then, in thin water,
+// the footprint normalisation, and the gather.
 #include "passes.h"
 
 namespace pond::gl {
 
-exact_window run_exact(gl_resources& r, const frame_inputs& in) {
+namespace {
+const program& exact_program(gl_resources& r, const frame_inputs& in, const exact_window& w,
+                             std::vector<std::string> defines) {
+    const program& prog = r.programs.get("exact", defines);
+    prog.use();
+    prog.set("n", in.n);
+    prog.set("delta", static_cast<float>(in.delta));
+    prog.set("depth", static_cast<float>(in.s.depth));
+    prog.set("a", static_cast<float>(in.host.lobe.a_eff));
+    prog.set("inv_z", static_cast<float>(1.0 / in.host.lobe.z));
+    prog.set("eps", static_cast<float>(in.s.extinction));
+    prog.set("offset", w.offset_x, w.offset_y);
+    prog.set("radius", w.radius);
+    return prog;
+}
+} // namespace
+
+exact_window exact_window_gl(gl_resources& r, const frame_inputs& in) {
     const int n = in.n;
     const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
     field h(n);
@@ -27,29 +45,29 @@ exact_window run_exact(gl_resources& r, const frame_inputs& in) {
         st.ltz.v[k] = rgba[4 * k + 2];
         st.flux.v[k] = rgba[4 * k + 3];
     }
-    method_inputs mi{in.s, h, st, in.host.pattern, in.fl, in.host.lobe, in.delta,
-                     in.host.absorption};
-    exact_window win = exact_window_for(mi);
+    method_inputs mi{in.s,   h,        st, in.host.pattern, in.fl, in.host.lobe, in.delta,
+                     in.host.absorption, in.host.normalise_footprints};
+    return exact_window_for(mi);
+}
 
-    const program& prog =
-        r.programs.get("exact", in.host.absorption ? std::vector<std::string>{"ABSORPTION"}
-                                                   : std::vector<std::string>{});
-    prog.use();
-    prog.set("n", n);
-    prog.set("delta", static_cast<float>(in.delta));
-    prog.set("depth", static_cast<float>(in.s.depth));
-    prog.set("a", static_cast<float>(in.host.lobe.a_eff));
-    prog.set("inv_z", static_cast<float>(1.0 / in.host.lobe.z));
-    prog.set("eps", static_cast<float>(in.s.extinction));
-    prog.set("offset", win.offset_x, win.offset_y);
-    prog.set("radius", win.radius);
+void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_window& w) {
+    const program& prog = exact_program(r, in, w, {"NORMALISE"});
+    r.h.bind_sampler(0);
+    r.surface.bind_image(0, GL_READ_WRITE);
+    prog.dispatch(in.n, in.n);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+}
+
+void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w) {
+    std::vector<std::string> defines{"GATHER"};
+    if (in.host.absorption) defines.push_back("ABSORPTION");
+    const program& prog = exact_program(r, in, w, defines);
     r.h.bind_sampler(0);
     r.surface.bind_sampler(1);
-    r.e.ensure(cells * sizeof(float));
+    r.e.ensure(static_cast<std::size_t>(in.n) * static_cast<std::size_t>(in.n) * sizeof(float));
     r.e.bind(GL_SHADER_STORAGE_BUFFER, 0);
-    prog.dispatch(n, n);
+    prog.dispatch(in.n, in.n);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    return win;
 }
 
 } // namespace pond::gl

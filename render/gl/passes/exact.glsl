@@ -1,12 +1,12 @@
-// exact.glsl: the sum of MODEL.md section 4 in float32, gathered per floor
-// point over the square window of exact_window_for() about the flat landing
-// offset (the same arithmetic, in the same order, as render/core/exact.cpp).
-// ABSORPTION adds exp(-epsilon r).
+// exact.glsl: the sum of MODEL.md section 4 in float32 over the square
+// window of exact_window_for() about the flat landing offset (the same
+// arithmetic, in the same order, as render/core/exact.cpp). Two stages:
+//   NORMALISE  thin water: per cell, F /= its footprint weight summed over
+//              the floor when that exceeds 1 (in place, in the surface image)
+//   GATHER     E per floor point; ABSORPTION adds exp(-epsilon r)
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(binding = 0) uniform sampler2D h_tex;
-layout(binding = 1) uniform sampler2D surface_tex;
-layout(std430, binding = 0) writeonly buffer e_buf { float e[]; };
 
 uniform int n;
 uniform float delta;
@@ -17,10 +17,48 @@ uniform float eps;    // extinction
 uniform ivec2 offset; // flat landing offset, cells
 uniform int radius;   // window half-width, cells
 
+// The lobe and solid-angle weight of light from a cell (h, lt) reaching a
+// floor point offset p from it; r2 is returned.
+float weight(vec2 p, float h, vec3 lt, out float r2) {
+    float column = max(depth + h, 0.5 * delta);
+    float pz = -column;
+    r2 = p.x * p.x + p.y * p.y + pz * pz;
+    float dt = lt.x * p.x + lt.y * p.y + lt.z * pz;
+    if (dt <= 0.0) return 0.0;
+    vec3 c = vec3(lt.y * pz - lt.z * p.y, lt.z * p.x - lt.x * pz, lt.x * p.y - lt.y * p.x);
+    float expo = a * (c.x * c.x + c.y * c.y + c.z * c.z) / r2;
+    if (expo > 87.0) return 0.0;
+    float rinv = 1.0 / sqrt(r2);
+    return exp(-expo) * inv_z * column * rinv * rinv * rinv;
+}
+
+#ifdef NORMALISE
+layout(rgba32f, binding = 0) uniform image2D surface_img;
+void main() {
+    ivec2 c = ivec2(gl_GlobalInvocationID.xy);
+    if (c.x >= n || c.y >= n) return;
+    vec4 s = imageLoad(surface_img, c);
+    if (s.w <= 0.0) return;
+    float xs = (float(c.x) + 0.5) * delta, ys = (float(c.y) + 0.5) * delta;
+    float h = texelFetch(h_tex, c, 0).x;
+    ivec2 lo = max(ivec2(0), c + offset - radius);
+    ivec2 hi = min(ivec2(n - 1), c + offset + radius);
+    float total = 0.0, r2;
+    for (int k = lo.y; k <= hi.y; ++k)
+        for (int q = lo.x; q <= hi.x; ++q)
+            total += weight(vec2((float(q) + 0.5) * delta - xs, (float(k) + 0.5) * delta - ys), h,
+                            s.xyz, r2);
+    total *= delta * delta;
+    if (total > 1.0) imageStore(surface_img, c, vec4(s.xyz, s.w / total));
+}
+#endif
+
+#ifdef GATHER
+layout(binding = 1) uniform sampler2D surface_tex;
+layout(std430, binding = 0) writeonly buffer e_buf { float e[]; };
 void main() {
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
     if (q.x >= n || q.y >= n) return;
-    float half_cell = 0.5 * delta;
     float x0 = (float(q.x) + 0.5) * delta;
     float y0 = (float(q.y) + 0.5) * delta;
     ivec2 lo = max(ivec2(0), q - offset - radius);
@@ -31,22 +69,16 @@ void main() {
         for (int i = lo.x; i <= hi.x; ++i) {
             vec4 s = texelFetch(surface_tex, ivec2(i, j), 0);
             if (s.w <= 0.0) continue;
-            float px = x0 - (float(i) + 0.5) * delta;
-            float column = max(depth + texelFetch(h_tex, ivec2(i, j), 0).x, half_cell);
-            float pz = -column;
-            float r2 = px * px + py * py + pz * pz;
-            float dt = s.x * px + s.y * py + s.z * pz;
-            if (dt <= 0.0) continue;
-            vec3 c = cross(s.xyz, vec3(px, py, pz));
-            float expo = a * dot(c, c) / r2;
-            if (expo > 87.0) continue;
-            float rinv = 1.0 / sqrt(r2);
-            float wgt = exp(-expo) * inv_z * column * rinv * rinv * rinv;
+            float r2;
+            float wgt = weight(vec2(x0 - (float(i) + 0.5) * delta, py),
+                               texelFetch(h_tex, ivec2(i, j), 0).x, s.xyz, r2);
+            if (wgt == 0.0) continue;
 #ifdef ABSORPTION
-            wgt *= exp(-eps * r2 * rinv);
+            wgt *= exp(-eps * sqrt(r2));
 #endif
             acc += s.w * wgt;
         }
     }
     e[q.y * n + q.x] = acc * (delta * delta);
 }
+#endif

@@ -46,7 +46,12 @@ uniform ivec2 offset;
 #ifdef PAPER8
 uniform float scale; // E0 f_bound / e_bound
 uniform float e_bound;
-float q8(float u) { return float(int(clamp(u, 0.0, 1.0) * 255.0 + 0.5)) / 255.0; }
+// paper8's tables; from 1024 on, k / 255 as the CPU rounds it (see paper8.glsl).
+layout(std430, binding = 2) readonly buffer tables_buf { float tables[]; };
+float q8(float u) {
+    precise float c = clamp(u, 0.0, 1.0) * 255.0 + 0.5;
+    return tables[1024 + int(c)];
+}
 #endif
 
 void main() {
@@ -63,7 +68,8 @@ void main() {
             int t = 3 * ((dv + half_k) * k + (du + half_k));
             vec3 f = texelFetch(terms_tex, ivec2(i, j), 0).xyz;
 #ifdef PAPER8
-            f = (f - 0.5) * 2.0;
+            f = (vec3(tables[1024 + int(f.x * 255.0 + 0.5)], tables[1024 + int(f.y * 255.0 + 0.5)],
+                      tables[1024 + int(f.z * 255.0 + 0.5)]) - 0.5) * 2.0;
 #endif
             acc += f.x * taps[t] + f.y * taps[t + 1] + f.z * taps[t + 2];
         }

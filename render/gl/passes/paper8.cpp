@@ -4,11 +4,22 @@
 
 namespace pond::gl {
 
-void run_paper8_surface(gl_resources& r, const frame_inputs& in, const paper8_tables& t) {
+void run_paper8(gl_resources& r, const frame_inputs& in, const paper8_tables& t) {
     const int n = in.n;
     r.h8.ensure(n, GL_R8);
     r.terms8.ensure(n, GL_RGBA8);
     const float hb = static_cast<float>(t.h_bound);
+
+    std::vector<float> tables(1280);
+    for (int k = 0; k < 256; ++k) {
+        tables[static_cast<std::size_t>(k)] = t.inv_len[static_cast<std::size_t>(k)];
+        tables[static_cast<std::size_t>(256 + k)] = t.transmission[static_cast<std::size_t>(k)];
+        tables[static_cast<std::size_t>(512 + k)] = t.refract[static_cast<std::size_t>(k)];
+        tables[static_cast<std::size_t>(768 + k)] = t.power[static_cast<std::size_t>(k)];
+        tables[static_cast<std::size_t>(1024 + k)] = static_cast<float>(k) / 255.0f;
+    }
+    r.tables8.upload(tables.data(), tables.size() * sizeof(float));
+    r.tables8.bind(GL_SHADER_STORAGE_BUFFER, 0);
 
     const program& store = r.programs.get("paper8", {"STORE_H"});
     store.use();
@@ -19,14 +30,6 @@ void run_paper8_surface(gl_resources& r, const frame_inputs& in, const paper8_ta
     store.dispatch(n, n);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
 
-    std::vector<float> tables(1024);
-    for (int k = 0; k < 256; ++k) {
-        tables[static_cast<std::size_t>(k)] = t.inv_len[static_cast<std::size_t>(k)];
-        tables[static_cast<std::size_t>(256 + k)] = t.transmission[static_cast<std::size_t>(k)];
-        tables[static_cast<std::size_t>(512 + k)] = t.refract[static_cast<std::size_t>(k)];
-        tables[static_cast<std::size_t>(768 + k)] = t.power[static_cast<std::size_t>(k)];
-    }
-    r.taps.upload(tables.data(), tables.size() * sizeof(float));
 
     std::vector<std::string> defines{"TERMS"};
     if (in.plan.light_pattern) defines.push_back("PATTERN");
@@ -47,12 +50,10 @@ void run_paper8_surface(gl_resources& r, const frame_inputs& in, const paper8_ta
     r.h8.bind_sampler(0);
     if (in.plan.light_pattern) r.pattern.bind_sampler(1);
     r.terms8.bind_image(0, GL_WRITE_ONLY);
-    r.taps.bind(GL_SHADER_STORAGE_BUFFER, 0);
     terms.dispatch(n, n);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
-}
 
-void run_paper8_convolve(gl_resources& r, const frame_inputs& in, const paper8_tables& t) {
+    r.tables8.bind(GL_SHADER_STORAGE_BUFFER, 2);
     run_paper_convolve(r, in, make_paper_kernel(in.host), r.terms8, &t);
 }
 

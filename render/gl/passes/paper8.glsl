@@ -11,9 +11,29 @@ layout(local_size_x = 8, local_size_y = 8) in;
 uniform int n;
 uniform float h_bound;
 
-float q8(float u) { return float(int(clamp(u, 0.0, 1.0) * 255.0 + 0.5)) / 255.0; }
-int lut(float u) { return int(clamp(u, 0.0, 1.0) * 255.0 + 0.5); }
-float store_signed(float x, float bound) { return (q8(0.5 + 0.5 * x / bound) - 0.5) * 2.0 * bound; }
+// inv_len[256], transmission[256], refract[256], power[256], then k / 255
+// for k = 0..255 as the CPU's float division rounds it (a shader compiler may
+// turn / 255 into * (1 / 255), one ulp off, and products of stored values
+// often fall exactly on a quantisation step).
+layout(std430, binding = 0) readonly buffer tables_buf { float tables[]; };
+
+// `precise` everywhere: no fused multiply-add, so every rounding is the CPU's
+// and a value on a quantisation step falls on the same side.
+float q8(float u) {
+    precise float c = clamp(u, 0.0, 1.0) * 255.0 + 0.5;
+    return tables[1024 + int(c)];
+}
+// A stored 8-bit texel back to the CPU's k / 255.
+float texel8(float t) { return tables[1024 + int(t * 255.0 + 0.5)]; }
+int lut(float u) {
+    precise float c = clamp(u, 0.0, 1.0) * 255.0 + 0.5;
+    return int(c);
+}
+float store_signed(float x, float bound) {
+    precise float u = 0.5 + 0.5 * x / bound;
+    precise float r = (q8(u) - 0.5) * 2.0 * bound;
+    return r;
+}
 
 #ifdef STORE_H
 layout(binding = 0) uniform sampler2D h_tex;
@@ -31,15 +51,16 @@ layout(binding = 0) uniform sampler2D h8_tex;
 layout(binding = 1) uniform sampler2D ls_tex;
 #endif
 layout(rgba8, binding = 0) uniform writeonly image2D terms_out;
-// inv_len[256], transmission[256], refract[256], power[256]
-layout(std430, binding = 0) readonly buffer tables_buf { float tables[]; };
 uniform double delta;
 uniform float g_bound, f_bound, eta;
 uniform vec3 li;
 uniform vec3 e_hat;
 
 // The stored h, decoded as the CPU holds it.
-double h8(int i, int j) { return double((texelFetch(h8_tex, ivec2(i, j), 0).x - 0.5) * 2.0 * h_bound); }
+double h8(int i, int j) {
+    precise float h = (texel8(texelFetch(h8_tex, ivec2(i, j), 0).x) - 0.5) * 2.0 * h_bound;
+    return double(h);
+}
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
@@ -55,32 +76,32 @@ void main() {
         else if (j == n - 1) gyd = (h8(i, n - 1) - h8(i, n - 2)) / delta;
         else gyd = (h8(i, j + 1) - h8(i, j - 1)) / (2.0LF * delta);
     }
-    float gx = store_signed(float(gxd), g_bound);
-    float gy = store_signed(float(gyd), g_bound);
-    float inv_len = tables[lut((gx * gx + gy * gy) / (2.0 * g_bound * g_bound))];
-    float nx = store_signed(-gx * inv_len, 1.0);
-    float ny = store_signed(-gy * inv_len, 1.0);
-    float nz = q8(inv_len);
+    precise float gx = store_signed(float(gxd), g_bound);
+    precise float gy = store_signed(float(gyd), g_bound);
+    precise float inv_len = tables[lut((gx * gx + gy * gy) / (2.0 * g_bound * g_bound))];
+    precise float nx = store_signed(-gx * inv_len, 1.0);
+    precise float ny = store_signed(-gy * inv_len, 1.0);
+    precise float nz = q8(inv_len);
     // Pass 2: cos_i, clamped.
-    float ci = q8(-(li.x * nx + li.y * ny + li.z * nz));
+    precise float ci = q8(-(li.x * nx + li.y * ny + li.z * nz));
     int ci_k = lut(ci);
     // Pass 3: Ls cos_i T(cos_i).
 #ifdef PATTERN
-    float ls = q8(texelFetch(ls_tex, p, 0).x);
+    precise float ls = q8(texelFetch(ls_tex, p, 0).x);
 #else
-    float ls = 1.0;
+    precise float ls = 1.0;
 #endif
-    float g = q8(ls * ci * tables[256 + ci_k]);
+    precise float g = q8(ls * ci * tables[256 + ci_k]);
     // Pass 4: Lt from the refraction table, then Lt_j (Lt.e)^(n-1).
-    float r = tables[512 + ci_k];
-    vec3 lt = vec3(store_signed(eta * li.x + r * nx, 1.0), store_signed(eta * li.y + r * ny, 1.0),
+    precise float r = tables[512 + ci_k];
+    precise vec3 lt = vec3(store_signed(eta * li.x + r * nx, 1.0), store_signed(eta * li.y + r * ny, 1.0),
                    store_signed(eta * li.z + r * nz, 1.0));
-    float le = q8(lt.x * e_hat.x + lt.y * e_hat.y + lt.z * e_hat.z);
-    float pw = q8(tables[768 + lut(le)]);
+    precise float le = q8(lt.x * e_hat.x + lt.y * e_hat.y + lt.z * e_hat.z);
+    precise float pw = q8(tables[768 + lut(le)]);
     // Pass 5: the function to convolve, adjusted, in units of E0 f_bound.
-    float len = 1.0 / inv_len;
-    float base = g * len / f_bound * pw;
-    imageStore(terms_out, p, vec4(q8(0.5 + 0.5 * base * lt.x), q8(0.5 + 0.5 * base * lt.y),
-                                  q8(0.5 + 0.5 * base * lt.z), 0.0));
+    precise float len = 1.0 / inv_len;
+    precise float base = g * len / f_bound * pw;
+    precise vec3 f = 0.5 + 0.5 * (base * lt);
+    imageStore(terms_out, p, vec4(q8(f.x), q8(f.y), q8(f.z), 0.0));
 }
 #endif

@@ -40,6 +40,7 @@ struct gl_resources {
     buffer e;         // float[n*n]: E, row-major like field
     buffer scratch;   // float[n*n]: the deposit before the blur, the blur's middle
     buffer taps;      // float kernel taps
+    buffer tables8;   // paper8's lookup tables and its 256 levels k / 255
     buffer reduce;    // small reductions (the exact window's displacement)
     buffer rgb;       // packed RGB8 of the tone-mapped frame
 };
@@ -52,17 +53,20 @@ void run_surface(gl_resources& r, const frame_inputs& in);
 // then the separable Gaussian blur into r.e.
 void run_splat_deposit(gl_resources& r, const frame_inputs& in, bool blur_follows);
 void run_splat_blur(gl_resources& r, const frame_inputs& in);
-// Exact gather over the window of exact_window_for(); the largest landing
-// displacement is reduced on the GPU. Returns the window used.
-exact_window run_exact(gl_resources& r, const frame_inputs& in);
+// Exact: the window of exact_window_for(), from the surface terms read back;
+// in thin water the footprint normalisation of F (in place in r.surface);
+// then the gather per floor point into r.e.
+exact_window exact_window_gl(gl_resources& r, const frame_inputs& in);
+void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_window& w);
+void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w);
 // Paper: the per-cell terms, then three K x K convolutions in one pass into r.e.
 void run_paper(gl_resources& r, const frame_inputs& in);
 // The convolution alone, of `terms` (RGBA32F, or paper8's RGBA8 when t8).
 void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_kernel& k,
                         const texture& terms, const paper8_tables* t8);
-// Paper8: the 8-bit surface terms into r.h8 and r.terms8, then the 8-bit convolution.
-void run_paper8_surface(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
-void run_paper8_convolve(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
+// Paper8: the 8-bit fields (h into r.h8, passes 1-5 into r.terms8), then the
+// convolution into an 8-bit E; one pass of the plan, "paper8".
+void run_paper8(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
 // Tone map r.e (or `e` when given) into packed RGB8 in r.rgb.
 struct tonemap_params {
     double e_flat = 1, exposure = 1, gamma = 2.2;

@@ -1,6 +1,8 @@
 // tonemap.cpp: runs tonemap.glsl over an E buffer into the packed RGB8 buffer.
 #include "passes.h"
 
+#include <algorithm>
+
 namespace pond::gl {
 
 void run_tonemap(gl_resources& r, int n, const tonemap_params& p, const buffer& e) {
@@ -17,7 +19,10 @@ void run_tonemap(gl_resources& r, int n, const tonemap_params& p, const buffer& 
     prog.set("inv_gamma", static_cast<float>(1.0 / p.gamma));
     e.bind(GL_SHADER_STORAGE_BUFFER, 0);
     r.rgb.bind(GL_SHADER_STORAGE_BUFFER, 1);
-    prog.dispatch(groups4, 1);
+    // Rows of 4096 invocations: a 1D grid of a 4096^2 frame exceeds what
+    // llvmpipe accepts in one dimension.
+    const int row = 4096;
+    prog.dispatch(std::min(groups4, row), (groups4 + row - 1) / row);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 

@@ -1,7 +1,7 @@
 // tonemap.glsl: v = E / E_flat onto the water-tinted 8-bit ramp of
 // render/io/tonemap.cpp (tonemap_caustics), four pixels per invocation packed
 // as twelve bytes, so the read back is already the RGB8 image.
-layout(local_size_x = 256) in;
+layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer e_buf { float e[]; };
 layout(std430, binding = 1) writeonly buffer rgb_buf { uint rgb[]; };
@@ -28,7 +28,7 @@ uvec3 pixel(float ev) {
 }
 
 void main() {
-    int g = int(gl_GlobalInvocationID.x);
+    int g = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x);
     int base = 4 * g;
     if (base >= count) return;
     uint b[12];

@@ -9,8 +9,9 @@
 #   deploy/test-container.sh            (as root; .ci/run calls it)
 #
 # Environment: POND_IMAGE (localhost/pond:test), POND_TEST_PORT (a free port),
-# POND_BUILD_TIMEOUT (1800 s). The container is always removed; the image and
-# the base image are kept so the next run builds from cache.
+# POND_BUILD_TIMEOUT (1800 s), POND_DOCKERFILE (deploy/Dockerfile). The
+# container is always removed; the image and the base image are kept so the
+# next run builds from cache.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -63,7 +64,7 @@ EOF
   rm -rf "$rootfs"/usr/share/man/* "$rootfs"/usr/share/info/* \
     "$rootfs"/var/cache/apt/archives/*.deb "$rootfs"/var/cache/apt/*.bin \
     "$rootfs"/var/lib/apt/lists/* "$rootfs"/var/log/*.log "$rootfs"/var/log/apt/*
-  tar -C "$rootfs" -c . | podman import - "$base" >/dev/null
+  tar -C "$rootfs" -c . | podman import --quiet - "$base" >/dev/null
   rm -rf "$rootfs"
 fi
 
@@ -73,7 +74,7 @@ say "building $image (the build log is shown on failure)"
 t0=$(now)
 if ! timeout "${POND_BUILD_TIMEOUT:-1800}" \
     podman build --isolation chroot --format docker --build-arg "BASE_IMAGE=$base" \
-      -t "$image" -f "$root/deploy/Dockerfile" "$root" >"$work/build.log" 2>&1; then
+      -t "$image" -f "${POND_DOCKERFILE:-$root/deploy/Dockerfile}" "$root" >"$work/build.log" 2>&1; then
   tail -40 "$work/build.log" >&2
   fail "podman build"
 fi

@@ -16,12 +16,15 @@ null), and "meta" the first frame's metadata. Exits 1 naming the failure.
 --hold S     keep every viewer open S seconds after reading, before closing
              (so a test can ask the servers who is connected)
 --fps F, --size S   the view asked for in the hello (server defaults otherwise)
+--impulse-every S   send an impulse at a random point every S seconds, so a
+             pond keeps moving (a still pond sends one frame and waits)
 All viewers connect at once; the same URL may be given several times.
 Uses Debian's python3-websockets (10.x, asyncio API): run with /usr/bin/python3.
 """
 import argparse
 import asyncio
 import json
+import random
 import struct
 import sys
 import time
@@ -53,6 +56,13 @@ def parse_frame(message):
     return meta, len(png)
 
 
+async def poke(ws, every):
+    """Keeps a pond moving: one impulse every `every` seconds until cancelled."""
+    while True:
+        await ws.send(json.dumps({"type": "impulse", "x": random.random(), "y": random.random()}))
+        await asyncio.sleep(every)
+
+
 async def viewer(url, args):
     async with websockets.connect(url, max_size=64 << 20, open_timeout=args.timeout,
                                   close_timeout=2) as ws:
@@ -63,6 +73,9 @@ async def viewer(url, args):
         if args.size:
             hello["size"] = args.size
         await ws.send(json.dumps(hello))
+        poker = None
+        if getattr(args, "impulse_every", 0):
+            poker = asyncio.ensure_future(poke(ws, args.impulse_every))
         frames, png_bytes, first_meta = 0, 0, None
         start = time.monotonic()
         deadline = start + args.seconds if args.seconds else None
@@ -86,6 +99,8 @@ async def viewer(url, args):
             if first_meta is None:
                 first_meta = meta
         elapsed = time.monotonic() - start
+        if poker:
+            poker.cancel()
         if frames == 0:
             raise FrameError("no frame message received")
         if args.hold:
@@ -103,6 +118,7 @@ async def main():
     p.add_argument("--timeout", type=float, default=15.0)
     p.add_argument("--fps", type=int, default=0)
     p.add_argument("--size", type=int, default=0)
+    p.add_argument("--impulse-every", type=float, default=0.0)
     args = p.parse_args()
     results = await asyncio.gather(*(viewer(u, args) for u in args.urls), return_exceptions=True)
     failed = 0

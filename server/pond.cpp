@@ -351,6 +351,10 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
         }
         auto sink = v.sink.lock();
         if (!sink) continue;
+        if (!sink->wants_frame()) { // a slow viewer: it gets the next frame it can take
+            sink->frame_skipped();
+            continue;
+        }
         int size = v.prefs.size ? v.prefs.size : last_frame_->e.n;
         groups[{static_cast<int>(v.prefs.v), size}].push_back(std::move(sink));
         v.last_frame = frame_no_;

@@ -34,6 +34,10 @@ class viewer_sink {
     virtual ~viewer_sink() = default;
     virtual void deliver_frame(shared_msg msg, std::uint64_t frame_no) = 0; // latest frame wins
     virtual void deliver_text(shared_msg msg) = 0;
+    // False while the viewer's slot still holds an unsent frame: the pond then
+    // skips it (and does not encode for it) and calls frame_skipped().
+    virtual bool wants_frame() const = 0;
+    virtual void frame_skipped() = 0;
 };
 
 struct viewer_prefs {

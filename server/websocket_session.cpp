@@ -147,7 +147,10 @@ void websocket_session::handle(std::string_view text) {
         case client_type::pause:
         case client_type::resume:
             prefs_.paused = m.type == client_type::pause;
-            if (prefs_.paused) frame_slot_.reset();
+            if (prefs_.paused) {
+                frame_slot_.reset();
+                slot_full_ = false;
+            }
             pond_->update_viewer(viewer_id_, prefs_);
             return;
         }
@@ -192,7 +195,7 @@ void websocket_session::leave(const std::string& why) {
     left_ = true;
     pond_->leave(viewer_id_);
     log_line("viewer " + std::to_string(viewer_id_) + " left pond " + pond_name_ + " (" + why + "; " +
-             std::to_string(frames_sent_) + " frames sent, " + std::to_string(frames_dropped_) + " dropped)");
+             std::to_string(frames_sent_) + " frames sent, " + std::to_string(frames_dropped_.load()) + " dropped)");
 }
 
 void websocket_session::deliver_frame(shared_msg msg, std::uint64_t frame_no) {
@@ -204,8 +207,14 @@ void websocket_session::deliver_frame(shared_msg msg, std::uint64_t frame_no) {
         }
         self->frame_slot_ = std::move(msg);
         self->slot_frame_ = frame_no;
+        self->slot_full_ = true;
         self->do_write();
     });
+}
+
+void websocket_session::frame_skipped() {
+    ++frames_dropped_;
+    server_metrics().frames_dropped++;
 }
 
 void websocket_session::deliver_text(shared_msg msg) {
@@ -230,6 +239,7 @@ void websocket_session::send_error(const std::string& code, const std::string& m
                                    const std::string& field) {
     server_metrics().error(code);
     send_text(ws_error_json(code, message, field));
+    if (code == "rate_limited") return; // a fast clicker is throttled, not abusive
     const auto& lim = state_->cfg.limits;
     auto now = std::chrono::steady_clock::now();
     errors_.push_back(now);
@@ -251,6 +261,7 @@ void websocket_session::do_write() {
     } else if (frame_slot_ && (!ack_mode_ || last_written_frame_ < acked_frame_ + ack_window)) {
         in_flight_ = std::move(frame_slot_);
         frame_slot_.reset();
+        slot_full_ = false;
         in_flight_frame_ = slot_frame_;
         frame = true;
     } else {
@@ -320,7 +331,7 @@ void websocket_session::on_timer(beast::error_code ec) {
                         {"pond_fps", pond_->render_fps()},
                         {"viewers", pond_->viewer_count()},
                         {"frames_sent", frames_sent_},
-                        {"frames_dropped", frames_dropped_},
+                        {"frames_dropped", frames_dropped_.load()},
                         {"render_ms", pond_->render_ms()}};
     sent_at_last_stats_ = frames_sent_;
     // A viewer that does not read stops getting stats before its text queue fills.

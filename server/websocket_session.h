@@ -11,6 +11,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include <atomic>
 #include <deque>
 #include <memory>
 #include <string>
@@ -33,6 +34,8 @@ class websocket_session : public session_base,
 
     void deliver_frame(shared_msg msg, std::uint64_t frame_no) override;
     void deliver_text(shared_msg msg) override;
+    bool wants_frame() const override { return !slot_full_.load(); }
+    void frame_skipped() override;
     void shutdown() override;
 
   private:
@@ -65,6 +68,7 @@ class websocket_session : public session_base,
 
     std::deque<shared_msg> texts_;
     shared_msg frame_slot_;
+    std::atomic<bool> slot_full_{false}; // read by the render thread
     std::uint64_t slot_frame_ = 0;
     shared_msg in_flight_;
     std::uint64_t in_flight_frame_ = 0;
@@ -73,7 +77,8 @@ class websocket_session : public session_base,
 
     token_bucket impulses_;
     std::deque<std::chrono::steady_clock::time_point> errors_;
-    std::uint64_t frames_sent_ = 0, frames_dropped_ = 0, texts_dropped_ = 0, sent_at_last_stats_ = 0;
+    std::atomic<std::uint64_t> frames_dropped_{0};
+    std::uint64_t frames_sent_ = 0, texts_dropped_ = 0, sent_at_last_stats_ = 0;
     std::chrono::steady_clock::time_point last_stats_;
 };
 

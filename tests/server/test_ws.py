@@ -1,0 +1,291 @@
+#!/usr/bin/python3
+# test_ws.py: the server tested from an independent client (Python
+# `websockets`, not Beast) against the real binary on an ephemeral port.
+# One CTest per test: test_ws.py --server BIN [--cli POND] TEST
+import argparse
+import asyncio
+import json
+import os
+import signal
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pondclient import Server, Viewer, decode_png  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ARGS = None
+
+
+def server(*extra, backend="cpu", env=None):
+    return Server(ARGS.server, "--backend", backend, *extra, env=env)
+
+
+async def impulse_frames_change_near_the_impulse(backend="cpu"):
+    s = server(backend=backend)
+    try:
+        v = await Viewer.join(s, pond="t1", size=256)
+        assert v.hello["version"] == 1 and v.hello["pond"] == "t1"
+        assert v.hello["renderer"]["backend"] in ("cpu", "gl")
+        before_meta, before_png = await v.next_frame()
+        before = decode_png(before_png).astype(int)
+        assert before.shape == (256, 256, 3)
+        await v.send({"type": "impulse", "x": 0.25, "y": 0.75, "tag": 42})
+        imp = await v.next_text("impulse")
+        assert imp["tag"] == 42 and imp["viewer"] == v.hello["viewer"] and abs(imp["x"] - 0.25) < 1e-12
+        meta, _ = await v.next_frame(pred=lambda m: imp["id"] in m["impulses"])
+        assert meta["frame"] > before_meta["frame"] and meta["plan"]["flat"] is False
+        assert meta["width"] == 256 and meta["format"] == "png" and meta["view"] == "caustics"
+        assert {p["name"] for p in meta["passes"]} and meta["method"] == "splat"
+        # 0.25 s later the ring has radius c * 0.25 = 0.15 m: pixels change near (64, 192), not far away.
+        meta, png = await v.next_frame(pred=lambda m: m["time"] - imp["t"] > 0.25)
+        img = decode_png(png).astype(int)
+        diff = np.abs(img - before).sum(axis=2)
+        near = diff[192 - 50:192 + 50, 64 - 50:64 + 50].mean()
+        far = diff[0:40, 216:256].mean()
+        print(f"mean |change| near the impulse {near:.2f}, far {far:.2f}")
+        assert near > 1.0 and near > 5 * far
+        await v.close()
+    finally:
+        rc, dt = s.stop()
+    assert rc == 0, f"exit code {rc}"
+
+
+async def auto_backend():
+    await impulse_frames_change_near_the_impulse("auto")
+
+
+async def two_viewers_see_the_same_frames():
+    s = server()
+    try:
+        a = await Viewer.join(s, pond="shared", size=128)
+        b = await Viewer.join(s, pond="shared", size=128)
+        other = await Viewer.join(s, pond="elsewhere", size=128)
+        await a.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        imp_a = await a.next_text("impulse")
+        imp_b = await b.next_text("impulse")
+        assert imp_a == imp_b
+        fa, fb = {}, {}
+        for v, d in ((a, fa), (b, fb)):
+            t0 = time.time()
+            while time.time() - t0 < 1.0:
+                kind, m = await v.recv()
+                if kind == "frame":
+                    d[m[0]["frame"]] = (m[0]["time"], m[0]["impulses"], m[1])
+        common = set(fa) & set(fb)
+        print(f"viewer a {len(fa)} frames, b {len(fb)}, in common {len(common)}")
+        assert len(common) >= 10
+        for n in common:
+            assert fa[n] == fb[n], f"frame {n} differs between viewers"
+        # The other pond never saw that impulse.
+        kind, m = await other.recv()
+        while kind != "frame":
+            kind, m = await other.recv()
+        assert imp_a["id"] not in m[0]["impulses"] or m[0]["impulses"] == []
+        ponds = json.loads(urllib.request.urlopen(s.url + "/api/v1/ponds").read())["ponds"]
+        by = {p["name"]: p for p in ponds}
+        assert by["shared"]["viewers"] == 2 and by["elsewhere"]["viewers"] == 1
+        for v in (a, b, other):
+            await v.close()
+    finally:
+        assert s.stop()[0] == 0
+
+
+BAD = [
+    ("not json", "bad_json", ""),
+    ('[1,2]', "bad_request", ""),
+    ('{"x":1}', "bad_request", "type"),
+    ('{"type":"fly"}', "bad_request", "type"),
+    ('{"type":"impulse","x":3,"y":0.5}', "bad_request", "x"),
+    ('{"type":"impulse","x":0.5}', "bad_request", "y"),
+    ('{"type":"impulse","x":0.5,"y":"a"}', "bad_request", "y"),
+    ('{"type":"impulse","x":0.5,"y":0.5,"strength":11}', "bad_request", "strength"),
+    ('{"type":"impulse","x":0.5,"y":0.5,"tag":1.5}', "bad_request", "tag"),
+    ('{"type":"impulse","x":0.5,"y":0.5,"colour":1}', "bad_request", "colour"),
+    ('{"type":"view","size":2000}', "bad_request", "size"),
+    ('{"type":"view","fps":0}', "bad_request", "fps"),
+    ('{"type":"view","view":"xray"}', "bad_request", "view"),
+    ('{"type":"scene","scene":{"water":{"scattering":-1}}}', "bad_request", "scene.water.scattering"),
+    ('{"type":"scene","scene":{"grid":4000}}', "bad_request", "scene.grid"),
+    ('{"type":"scene","scene":{"light":{"pattern":"/etc/passwd.npy"}}}', "bad_request", "scene.light.pattern"),
+    ('{"type":"scene","scene":5}', "bad_request", "scene"),
+    ('{"type":"ack","frame":-1}', "bad_request", "frame"),
+    ('{"type":"ack","frame":99999999}', "bad_request", "frame"),
+    ('{"type":"hello","version":1}', "bad_request", "type"),
+    ("x" * 5000, "message_too_large", ""),
+]
+
+
+async def bad_inputs_get_errors_and_the_server_keeps_serving():
+    s = server()
+    try:
+        v = await Viewer.join(s, pond="bad", size=64)
+        # Before hello, anything else is refused.
+        import websockets
+        raw = await websockets.connect(s.ws_url)
+        await raw.send('{"type":"impulse","x":0.5,"y":0.5}')
+        e = json.loads(await raw.recv())
+        assert e["type"] == "error" and e["code"] == "hello_required", e
+        await raw.send('{"type":"hello","version":2}')
+        e = json.loads(await raw.recv())
+        assert e["code"] == "unsupported_version" and e["field"] == "version", e
+        await raw.close()
+        for i, (text, code, field) in enumerate(BAD):
+            if i and i % 10 == 0:  # stay below the abuse limit (20 errors in 10 s) per connection
+                await v.close()
+                v = await Viewer.join(s, pond="bad", size=64)
+            await v.send(text)
+            e = await v.next_text("error")
+            assert e["code"] == code and e["field"] == field, (text[:60], e)
+            assert e["message"].startswith(field + ":") if field else e["message"], e
+            print(f"{text[:50]!r:55} -> {e['message']}")
+        # A binary message is refused too.
+        await v.ws.send(b"\x00\x01")
+        e = await v.next_text("error")
+        assert e["code"] == "bad_request"
+        # The same connection still works: an impulse is answered.
+        await v.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        assert (await v.next_text("impulse"))["type"] == "impulse"
+        # Abuse: a burst of invalid messages closes the connection with a reason.
+        closed = None
+        for _ in range(40):
+            try:
+                await v.send("{")
+            except Exception:
+                break
+        try:
+            while True:
+                await v.recv(timeout=5)
+        except websockets.ConnectionClosed as c:
+            closed = c
+        assert closed is not None and closed.code == 1008 and "invalid" in closed.reason, closed
+        # Rate limit: more than 100 impulses in a second.
+        w = await Viewer.join(s, pond="rate", size=64)
+        for i in range(150):
+            await w.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        limited = 0
+        t0 = time.time()
+        while time.time() - t0 < 3:
+            kind, m = await w.recv()
+            if kind == "text" and m["type"] == "error":
+                assert m["code"] in ("rate_limited", "pond_full"), m
+                limited += 1
+            if limited >= 20:
+                break
+        assert limited >= 20, limited
+        # The server still serves others.
+        x = await Viewer.join(s, pond="after", size=64)
+        await x.next_frame()
+        assert json.loads(urllib.request.urlopen(s.url + "/livez").read())["status"] == "ok"
+    finally:
+        assert s.stop()[0] == 0
+
+
+async def slow_viewer_does_not_slow_others():
+    s = server()
+    try:
+        import websockets
+        fast = await Viewer.join(s, pond="slow", size=128, fps=30)
+        # A light pond (128^2, impulses fade in about 2.5 s) so the CPU backend keeps 30 fps
+        # on a shared machine: this test is about the server, not the renderer.
+        await fast.send({"type": "scene", "scene": {"grid": 128, "waves": {"beta": 4}}})
+        await fast.next_text("scene")
+
+        async def measure(seconds):
+            n, rss, t0, last = 0, [], time.time(), 0
+            while time.time() - t0 < seconds:
+                if time.time() - last > 0.5:  # keep the pond moving
+                    await fast.send({"type": "impulse", "x": 0.3 + 0.4 * np.random.rand(), "y": 0.5})
+                    last = time.time()
+                kind, m = await fast.recv()
+                n += kind == "frame"
+                rss.append(s.rss_kib())
+            return n / (time.time() - t0), rss
+
+        alone, _ = await measure(4)
+        # The slow viewer asks for the biggest frames at 60 fps and never reads: its socket fills.
+        slow = await websockets.connect(f"{s.ws_url}?pond=slow", max_size=64 << 20, max_queue=1,
+                                        read_limit=1024)
+        await slow.send(json.dumps({"type": "hello", "version": 1, "size": 1024, "fps": 60}))
+        slow.transport.pause_reading()
+        await measure(2)  # its socket buffers fill
+        beside, rss = await measure(8)
+        print(f"normal viewer alone {alone:.1f} fps, beside a viewer that never reads {beside:.1f} fps; "
+              f"server RSS {rss[0] / 1024:.1f} -> {rss[-1] / 1024:.1f} MiB")
+        assert beside >= 0.9 * min(30.0, alone), (alone, beside)
+        assert rss[-1] - rss[0] < 32 * 1024, "memory grows"
+        metrics = urllib.request.urlopen(s.url + "/metrics").read().decode()
+        dropped = [l for l in metrics.splitlines() if l.startswith("pond_frames_dropped_total")]
+        print(dropped[0])
+        assert int(float(dropped[0].split()[1])) > 0, "the slow viewer's frames were not dropped"
+        slow.transport.close()
+    finally:
+        rc, dt = s.stop()
+        assert rc == 0 and dt < 5, (rc, dt)
+
+
+async def sigterm_closes_viewers_going_away():
+    s = server()
+    import websockets
+    v = await Viewer.join(s, pond="stop", size=64)
+    await v.next_frame()
+    s.proc.send_signal(signal.SIGTERM)
+    code = None
+    try:
+        while True:
+            await v.recv(timeout=5)
+    except websockets.ConnectionClosed as c:
+        code = c.code
+    rc, dt = s.stop()
+    print(f"close code {code}, exit {rc} after {dt:.2f} s")
+    assert code == 1001 and rc == 0 and dt < 5
+
+
+def rest_render_matches_pond_render():
+    if not ARGS.cli or not os.path.exists(ARGS.cli):
+        print("SKIP: no pond CLI binary")
+        return
+    import subprocess
+    s = server()
+    try:
+        scene = {"grid": 128, "time": 0.9, "impulses": [{"x": 0.3, "y": 0.4, "t": 0.2}],
+                 "light": {"elevation": 70}}
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "scene.json")
+            with open(path, "w") as f:
+                json.dump(scene, f)
+            for fmt in ("png", "png16", "npy"):
+                out = os.path.join(d, "out." + fmt)
+                subprocess.run([ARGS.cli, "render", "--backend", "cpu", "--scene", path, "--out", out,
+                                "--format", fmt], check=True, capture_output=True)
+                req = urllib.request.Request(s.url + "/api/v1/render", data=json.dumps({**scene, "format": fmt}).encode(),
+                                             headers={"Content-Type": "application/json"})
+                r = urllib.request.urlopen(req)
+                body = r.read()
+                assert r.headers["X-Pond-Backend"] == "cpu" and r.headers["X-Pond-Method"] == "splat"
+                assert body == open(out, "rb").read(), f"{fmt}: REST differs from pond render"
+                print(f"{fmt}: {len(body)} bytes, identical")
+    finally:
+        assert s.stop()[0] == 0
+
+
+def main():
+    global ARGS
+    p = argparse.ArgumentParser()
+    p.add_argument("--server", required=True)
+    p.add_argument("--cli")
+    p.add_argument("test")
+    ARGS = p.parse_args()
+    fn = globals()[ARGS.test]
+    r = fn()
+    if asyncio.iscoroutine(r):
+        asyncio.run(r)
+    print("PASS", ARGS.test)
+
+
+if __name__ == "__main__":
+    main()

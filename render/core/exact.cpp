@@ -8,6 +8,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <mutex>
 
 namespace pond {
@@ -86,48 +90,85 @@ double lobe_footprint_radius(const scene& s, const flat_surface& fl, const lobe_
     return bounded ? r : s.width * std::sqrt(2.0);
 }
 
-exact_window exact_window_for(const method_inputs& in) {
-    const scene& s = in.s;
-    const int n = s.grid;
-    const double delta = in.delta, D = s.depth;
-    exact_window w;
-    const vec3 e = in.fl.r.lt;
-    const double column = std::max(D, 0.5 * delta);
-    double ox, oy;
-    floor_hit(e, column, ox, oy);
-    w.offset_x = static_cast<int>(std::lround(ox / delta));
-    w.offset_y = static_cast<int>(std::lround(oy / delta));
+namespace {
 
-    // The frame's extremes: columns, and the largest tilt of Lt away from e.
-    double hmin = 0, hmax = 0, min_dot = 1, max_disp = 0;
+// The frame's extremes that bound every footprint.
+struct frame_extremes {
+    double hmin = 0, hmax = 0;
+    double ox = 0, oy = 0;       // flat landing offset, m
+    double max_disp = 0;         // m, from the flat landing point
+    std::vector<float> tilt;     // angle of Lt from e-hat per cell (-1 where unlit)
+};
+
+frame_extremes extremes_of(const method_inputs& in) {
+    const int n = in.s.grid;
+    const double delta = in.delta, D = in.s.depth;
+    const vec3 e = in.fl.r.lt;
+    frame_extremes x;
+    floor_hit(e, std::max(D, 0.5 * delta), x.ox, x.oy);
+    x.tilt.assign(static_cast<std::size_t>(n) * n, -1.0f);
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             double hv = in.h.at(i, j);
-            hmin = std::min(hmin, hv), hmax = std::max(hmax, hv);
+            x.hmin = std::min(x.hmin, hv), x.hmax = std::max(x.hmax, hv);
             if (in.st.flux.at(i, j) <= 0) continue;
             vec3 lt{in.st.ltx.at(i, j), in.st.lty.at(i, j), in.st.ltz.at(i, j)};
-            min_dot = std::min(min_dot, lt[0] * e[0] + lt[1] * e[1] + lt[2] * e[2]);
-            double c = std::max(D + hv, 0.5 * delta), x, y;
-            floor_hit(lt, c, x, y);
-            max_disp = std::max(max_disp, std::hypot(x - ox, y - oy));
+            double dot = lt[0] * e[0] + lt[1] * e[1] + lt[2] * e[2];
+            x.tilt[static_cast<std::size_t>(j) * n + i] = static_cast<float>(std::acos(std::clamp(dot, -1.0, 1.0)));
+            double c = std::max(D + hv, 0.5 * delta), hx, hy;
+            floor_hit(lt, c, hx, hy);
+            x.max_disp = std::max(x.max_disp, std::hypot(hx - x.ox, hy - x.oy));
         }
-    double tilt = std::acos(std::clamp(min_dot, -1.0, 1.0));
-    double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
-    w.lobe_radius = lobe_footprint_radius(s, in.fl, in.lobe, exact_neglected_mass, column);
-    w.max_displacement = max_disp;
+    return x;
+}
 
+// Window radius (cells) covering every cell whose Lt is within `tilt` of e-hat.
+int window_radius(const method_inputs& in, const frame_extremes& x, int offset_x, int offset_y,
+                  double half, double tilt) {
+    const int n = in.s.grid;
+    const double delta = in.delta, D = in.s.depth;
+    if (half + tilt >= pi / 2) return n;
     bool bounded = false;
-    double reach = 0;
-    if (half + tilt < pi / 2)
-        reach = cone_reach(e, half + tilt, std::max(D + hmin, 0.5 * delta),
-                           std::max(D + hmax, 0.5 * delta), w.offset_x * delta, w.offset_y * delta,
-                           bounded);
-    if (!bounded) w.radius = n;
-    else w.radius = std::min(n, static_cast<int>(std::ceil(reach / delta)) + 1);
+    double reach = cone_reach(in.fl.r.lt, half + tilt, std::max(D + x.hmin, 0.5 * delta),
+                              std::max(D + x.hmax, 0.5 * delta), offset_x * delta, offset_y * delta, bounded);
+    if (!bounded) return n;
+    return std::min(n, static_cast<int>(std::ceil(reach / delta)) + 1);
+}
+
+} // namespace
+
+exact_window exact_window_for(const method_inputs& in) {
+    const double delta = in.delta;
+    const double column = std::max(in.s.depth, 0.5 * delta);
+    exact_window w;
+    frame_extremes x = extremes_of(in);
+    w.offset_x = static_cast<int>(std::lround(x.ox / delta));
+    w.offset_y = static_cast<int>(std::lround(x.oy / delta));
+    double tilt = 0;
+    for (float t : x.tilt) tilt = std::max(tilt, static_cast<double>(t));
+    double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
+    w.lobe_radius = lobe_footprint_radius(in.s, in.fl, in.lobe, exact_neglected_mass, column);
+    w.max_displacement = x.max_disp;
+    w.radius = window_radius(in, x, w.offset_x, w.offset_y, half, tilt);
     return w;
 }
 
 namespace {
+
+// exp(-x) for x in [0, 87], branch-free so loops over it vectorise: 2^t with
+// t = -x log2(e) split into a whole part (the exponent bits) and a part in
+// [-1/2, 1/2] (a degree-6 polynomial). Relative error below 2e-7.
+inline float exp_neg(float x) {
+    float t = -x * 1.44269504f;
+    float k = std::nearbyint(t);
+    float f = (t - k) * 0.693147181f;
+    float p = 1.0f + f * (1.0f + f * (0.5f + f * (0.166666672f + f * (0.0416666679f +
+              f * (0.00833333377f + f * 0.00138888892f)))));
+    std::int32_t bits = (static_cast<std::int32_t>(k) + 127) << 23;
+    float scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return p * scale;
+}
 
 // The per-pair geometry both exact passes evaluate, in float32.
 struct exact_kernel {
@@ -146,7 +187,7 @@ struct exact_kernel {
         const float expo = a * (cx * cx + cy * cy + cz * cz) / r2;
         if (expo > 87.0f) return 0;
         const float rinv = 1.0f / std::sqrt(r2);
-        return std::exp(-expo) * inv_z * column * rinv * rinv * rinv;
+        return exp_neg(expo) * inv_z * column * rinv * rinv * rinv;
     }
 };
 
@@ -188,6 +229,14 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
     return flux;
 }
 
+// The gather sums every cell within the window of exact_window_for(); that
+// window is set by the most tilted ray of the frame. The impulse model has a
+// step at each wavefront, whose finite-difference slope grows with N, so a
+// handful of cells can widen the window for all. The CPU therefore gathers
+// the cells whose tilt is below a split over the window those need, and
+// scatters the others over their own footprints: the same sum over the same
+// pairs, by another loop order. The split is the tilt percentile that costs
+// least (pairs gathered plus pairs scattered).
 field run_exact(const method_inputs& in, const exact_window& win, const field* flux_in) {
     const scene& s = in.s;
     const int n = s.grid;
@@ -195,8 +244,37 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
     const float delta = kk.delta;
     const float eps = in.absorption ? static_cast<float>(s.extinction) : 0.0f;
     const float area = delta * delta;
-    const int R = win.radius;
-    const field& flux = flux_in ? *flux_in : in.st.flux;
+    const field& flux_all = flux_in ? *flux_in : in.st.flux;
+
+    frame_extremes x = extremes_of(in);
+    const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
+    std::vector<float> lit;
+    for (float t : x.tilt)
+        if (t >= 0) lit.push_back(t);
+    std::sort(lit.begin(), lit.end());
+    // Pick the split that costs least: pairs gathered plus pairs scattered.
+    const int r_lobe = window_radius(in, x, win.offset_x, win.offset_y, half, 0.0);
+    const double footprint = std::pow(2.0 * r_lobe + 1, 2);
+    float split = lit.empty() ? 0.0f : lit.back();
+    int R = win.radius;
+    double best = static_cast<double>(n) * n * std::pow(2.0 * R + 1, 2);
+    for (double q : {0.5, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99}) {
+        if (lit.empty()) break;
+        auto k = static_cast<std::size_t>(q * static_cast<double>(lit.size() - 1));
+        int r = std::min(win.radius, window_radius(in, x, win.offset_x, win.offset_y, half, lit[k]));
+        double cost = static_cast<double>(n) * n * std::pow(2.0 * r + 1, 2) +
+                      static_cast<double>(lit.size() - k) * footprint * 1.5;
+        if (cost < best) best = cost, split = lit[k], R = r;
+    }
+    field flux = flux_all; // the regular cells
+    std::vector<int> outliers;
+    if (R < win.radius)
+        for (int c = 0; c < n * n; ++c)
+            if (x.tilt[static_cast<std::size_t>(c)] > split && flux.v[static_cast<std::size_t>(c)] > 0) {
+                outliers.push_back(c);
+                flux.v[static_cast<std::size_t>(c)] = 0;
+            }
+
     field e(n);
     parallel_for(n, [&](int j0, int j1) {
         for (int jq = j0; jq < j1; ++jq) {
@@ -220,7 +298,7 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
                         float r2;
                         float w = kk.weight(x0 - (i + 0.5f) * delta, py, H[i], LX[i], LY[i], LZ[i], r2);
                         if (w == 0) continue;
-                        if (eps > 0) w *= std::exp(-eps * std::sqrt(r2));
+                        if (eps > 0) w *= exp_neg(eps * std::sqrt(r2));
                         acc += F[i] * w;
                     }
                 }
@@ -228,6 +306,57 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
             }
         }
     });
+
+    // The outliers, each over the floor points its lobe can reach.
+    if (!outliers.empty()) {
+        const int chunks = std::min(static_cast<int>(outliers.size()), worker_count());
+        std::vector<field> acc(static_cast<std::size_t>(chunks));
+        parallel_for(chunks, [&](int c0, int c1) {
+            for (int c = c0; c < c1; ++c) {
+                field& out = acc[static_cast<std::size_t>(c)];
+                out = field(n, 0.0f);
+                std::size_t b0 = outliers.size() * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
+                std::size_t b1 = outliers.size() * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
+                for (std::size_t k = b0; k < b1; ++k) {
+                    const int i = outliers[k] % n, j = outliers[k] / n;
+                    const vec3 lt{in.st.ltx.at(i, j), in.st.lty.at(i, j), in.st.ltz.at(i, j)};
+                    const double column = std::max(static_cast<double>(s.depth) + in.h.at(i, j), 0.5 * in.delta);
+                    const double xs = (i + 0.5) * in.delta, ys = (j + 0.5) * in.delta;
+                    double bx0 = -s.width, bx1 = s.width, by0 = -s.width, by1 = s.width;
+                    double cx, cy;
+                    floor_hit(lt, column, cx, cy);
+                    double lx0 = cx, lx1 = cx, ly0 = cy, ly1 = cy;
+                    if (for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
+                            double hx, hy;
+                            floor_hit(d, column, hx, hy);
+                            lx0 = std::min(lx0, hx), lx1 = std::max(lx1, hx);
+                            ly0 = std::min(ly0, hy), ly1 = std::max(ly1, hy);
+                        })) {
+                        double pad = std::max(lx1 - lx0, ly1 - ly0) * (cone_pad - 1) + in.delta;
+                        bx0 = lx0 - pad, bx1 = lx1 + pad, by0 = ly0 - pad, by1 = ly1 + pad;
+                    }
+                    const int q0 = std::max(0, static_cast<int>(std::floor((xs + bx0) / in.delta - 0.5)));
+                    const int q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1) / in.delta - 0.5)));
+                    const int k0 = std::max(0, static_cast<int>(std::floor((ys + by0) / in.delta - 0.5)));
+                    const int k1 = std::min(n - 1, static_cast<int>(std::ceil((ys + by1) / in.delta - 0.5)));
+                    const float f = flux_all.at(i, j) * area;
+                    const float xsf = (i + 0.5f) * delta, ysf = (j + 0.5f) * delta;
+                    for (int kq = k0; kq <= k1; ++kq)
+                        for (int q = q0; q <= q1; ++q) {
+                            float r2;
+                            float w = kk.weight((q + 0.5f) * delta - xsf, (kq + 0.5f) * delta - ysf, in.h.at(i, j),
+                                                static_cast<float>(lt[0]), static_cast<float>(lt[1]),
+                                                static_cast<float>(lt[2]), r2);
+                            if (w == 0) continue;
+                            if (eps > 0) w *= exp_neg(eps * std::sqrt(r2));
+                            out.at(q, kq) += f * w;
+                        }
+                }
+            }
+        });
+        for (const field& a_ : acc)
+            for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += a_.v[k];
+    }
     return e;
 }
 

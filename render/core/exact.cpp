@@ -155,11 +155,12 @@ exact_window exact_window_for(const method_inputs& in) {
 
 namespace {
 
-// exp(-x) for x in [0, 87], branch-free so loops over it vectorise: 2^t with
+// exp(-x) for x >= 0 (held at exp(-87) ~ 1.6e-38 beyond 87, where the exponent
+// bits would underflow), branch-free so loops over it vectorise: 2^t with
 // t = -x log2(e) split into a whole part (the exponent bits) and a part in
 // [-1/2, 1/2] (a degree-6 polynomial). Relative error below 2e-7.
 inline float exp_neg(float x) {
-    float t = -x * 1.44269504f;
+    float t = -std::min(x, 87.0f) * 1.44269504f;
     float k = std::nearbyint(t);
     float f = (t - k) * 0.693147181f;
     float p = 1.0f + f * (1.0f + f * (0.5f + f * (0.166666672f + f * (0.0416666679f +

@@ -43,6 +43,8 @@ struct gl_resources {
     buffer tables8;   // paper8's lookup tables and its 256 levels k / 255
     buffer reduce;    // small reductions (the exact window's displacement)
     buffer rgb;       // packed RGB8 of the tone-mapped frame
+    buffer tone_table; // the tone map's ramp table, for table_exposure / table_gamma
+    double table_exposure = -1, table_gamma = -1;
 };
 
 // Heightfield from wave sources (MODEL.md 2) into r.h.

@@ -1,43 +1,35 @@
-// tonemap.glsl: v = E / E_flat onto the water-tinted 8-bit ramp of
-// render/io/tonemap.cpp (tonemap_caustics), four pixels per invocation packed
+// tonemap.glsl: v = E / E_flat onto the water-tinted 8-bit ramp exactly as
+// render/io/tonemap.cpp's tonemap_caustics() does it: through the same
+// 4096-entry table over s = sqrt(v / v_max), four pixels per invocation packed
 // as twelve bytes, so the read back is already the RGB8 image.
 layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer e_buf { float e[]; };
 layout(std430, binding = 1) writeonly buffer rgb_buf { uint rgb[]; };
+layout(std430, binding = 2) readonly buffer table_buf { uint table[]; }; // 0x00bbggrr
 
-uniform int count;    // pixels
-uniform float inv;    // 1 / E_flat
-uniform float lo, span;
-uniform float exposure, inv_gamma;
+uniform int count;   // pixels
+uniform float scale; // 1 / (E_flat span v_max)
+uniform float offset; // lo / (span v_max)
+uniform int table_size;
 
-const vec3 stop0 = vec3(8.0, 38.0, 58.0);
-const vec3 stop1 = vec3(40.0, 150.0, 170.0);
-const vec3 stop2 = vec3(235.0, 255.0, 250.0);
-const float ramp_mid = 0.6;
-const float ln2 = 0.693147181;
-
-uvec3 pixel(float ev) {
-    float v = max(0.0, (ev * inv - lo) / span);
-    if (isnan(v) || isinf(v)) v = 0.0;
-    float x = pow(1.0 - exp(-ln2 * exposure * v), inv_gamma);
-    x = clamp(x, 0.0, 1.0);
-    vec3 c = x < ramp_mid ? stop0 + (stop1 - stop0) * (x / ramp_mid)
-                          : stop1 + (stop2 - stop1) * ((x - ramp_mid) / (1.0 - ramp_mid));
-    return uvec3(clamp(c + 0.5, 0.0, 255.0));
+uint pixel(float ev) {
+    float u = ev * scale - offset; // v / v_max
+    if (!(u > 0.0)) u = 0.0;       // also NaN
+    float s = u < 1.0 ? sqrt(u) : 1.0;
+    return table[int(s * float(table_size - 1) + 0.5)];
 }
 
 void main() {
     int g = int(gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x);
     int base = 4 * g;
     if (base >= count) return;
-    uint b[12];
-    for (int k = 0; k < 4; ++k) {
-        uvec3 c = base + k < count ? pixel(e[base + k]) : uvec3(0u);
-        b[3 * k] = c.r;
-        b[3 * k + 1] = c.g;
-        b[3 * k + 2] = c.b;
-    }
-    for (int w = 0; w < 3; ++w)
-        rgb[3 * g + w] = b[4 * w] | (b[4 * w + 1] << 8) | (b[4 * w + 2] << 16) | (b[4 * w + 3] << 24);
+    uint p0 = pixel(e[base]);
+    uint p1 = base + 1 < count ? pixel(e[base + 1]) : 0u;
+    uint p2 = base + 2 < count ? pixel(e[base + 2]) : 0u;
+    uint p3 = base + 3 < count ? pixel(e[base + 3]) : 0u;
+    // r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3
+    rgb[3 * g] = (p0 & 0xffffffu) | (p1 << 24);
+    rgb[3 * g + 1] = ((p1 >> 8) & 0xffffu) | (p2 << 16);
+    rgb[3 * g + 2] = ((p2 >> 16) & 0xffu) | (p3 << 8);
 }

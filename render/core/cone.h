@@ -4,6 +4,7 @@
 
 #include "optics.h"
 
+#include <array>
 #include <cmath>
 
 namespace pond {
@@ -15,7 +16,23 @@ inline void floor_hit(const vec3& d, double column, double& x, double& y) {
     y = t * d[1];
 }
 
-// Calls f(direction) for `samples` directions on the boundary of the cone of
+inline constexpr int max_cone_samples = 64;
+
+// cos and sin of 2 pi k / samples, k < samples <= max_cone_samples.
+inline const std::array<double, 2 * max_cone_samples>& cone_ring(int samples) {
+    thread_local int made = 0;
+    thread_local std::array<double, 2 * max_cone_samples> ring{};
+    if (made != samples) {
+        for (int k = 0; k < samples; ++k) {
+            ring[2 * k] = std::cos(2 * pi * k / samples);
+            ring[2 * k + 1] = std::sin(2 * pi * k / samples);
+        }
+        made = samples;
+    }
+    return ring;
+}
+
+// Calls f(direction) for `samples` (at most max_cone_samples) directions on the boundary of the cone of
 // half-angle `half` (radians) about the unit `axis`. Returns false without
 // calling f when some direction of the cone does not point downward (the
 // footprint is unbounded).
@@ -28,9 +45,9 @@ template <class F> bool for_cone_boundary(const vec3& axis, double half, int sam
     vec3 v{axis[1] * u[2] - axis[2] * u[1], axis[2] * u[0] - axis[0] * u[2],
            axis[0] * u[1] - axis[1] * u[0]};
     double ch = std::cos(half), sh = std::sin(half);
+    const std::array<double, 2 * max_cone_samples>& ring = cone_ring(samples);
     for (int k = 0; k < samples; ++k) {
-        double psi = 2 * pi * k / samples;
-        double cp = std::cos(psi), sp = std::sin(psi);
+        double cp = ring[2 * k], sp = ring[2 * k + 1];
         vec3 d{ch * axis[0] + sh * (cp * u[0] + sp * v[0]), ch * axis[1] + sh * (cp * u[1] + sp * v[1]),
                ch * axis[2] + sh * (cp * u[2] + sp * v[2])};
         f(d);

@@ -161,11 +161,12 @@ namespace {
 // [-1/2, 1/2] (a degree-6 polynomial). Relative error below 2e-7.
 inline float exp_neg(float x) {
     float t = -std::min(x, 87.0f) * 1.44269504f;
-    float k = std::nearbyint(t);
-    float f = (t - k) * 0.693147181f;
+    // Round to nearest by truncation of t - 1/2 (t <= 0): no libm call, so loops vectorise.
+    std::int32_t ki = static_cast<std::int32_t>(t - 0.5f);
+    float f = (t - static_cast<float>(ki)) * 0.693147181f;
     float p = 1.0f + f * (1.0f + f * (0.5f + f * (0.166666672f + f * (0.0416666679f +
               f * (0.00833333377f + f * 0.00138888892f)))));
-    std::int32_t bits = (static_cast<std::int32_t>(k) + 127) << 23;
+    std::int32_t bits = (ki + 127) << 23;
     float scale;
     std::memcpy(&scale, &bits, sizeof scale);
     return p * scale;
@@ -181,14 +182,14 @@ struct exact_kernel {
         const float pz = -column;
         r2 = px * px + py * py + pz * pz;
         const float dot = lx * px + ly * py + lz * pz;
-        if (dot <= 0) return 0;
         const float cx = ly * pz - lz * py;
         const float cy = lz * px - lx * pz;
         const float cz = lx * py - ly * px;
         const float expo = a * (cx * cx + cy * cy + cz * cz) / r2;
-        if (expo > 87.0f) return 0;
         const float rinv = 1.0f / std::sqrt(r2);
-        return exp_neg(expo) * inv_z * column * rinv * rinv * rinv;
+        // Branch-free: selects, so the loops over it vectorise.
+        const float w = exp_neg(expo) * inv_z * column * rinv * rinv * rinv;
+        return ((dot > 0) & (expo <= 87.0f)) ? w : 0.0f;
     }
 };
 
@@ -230,134 +231,81 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
     return flux;
 }
 
-// The gather sums every cell within the window of exact_window_for(); that
-// window is set by the most tilted ray of the frame. The impulse model has a
-// step at each wavefront, whose finite-difference slope grows with N, so a
-// handful of cells can widen the window for all. The CPU therefore gathers
-// the cells whose tilt is below a split over the window those need, and
-// scatters the others over their own footprints: the same sum over the same
-// pairs, by another loop order. The split is the tilt percentile that costs
-// least (pairs gathered plus pairs scattered).
+// The CPU sums the same pairs as the gather over exact_window_for()'s window
+// would, but by cell: each cell adds its light to the floor points inside its
+// own lobe's cone (all but 1e-5 of its mass), so a few steep cells at a
+// wavefront (the impulse model has a step there, whose finite-difference slope
+// grows with N) do not widen the loop for every floor point. A GPU gathers
+// over the square window instead; the pairs it adds beyond each cone carry
+// less than 1e-5 of the light.
 field run_exact(const method_inputs& in, const exact_window& win, const field* flux_in) {
+    (void)win;
     const scene& s = in.s;
     const int n = s.grid;
     const exact_kernel kk = kernel_of(in);
     const float delta = kk.delta;
     const float eps = in.absorption ? static_cast<float>(s.extinction) : 0.0f;
     const float area = delta * delta;
-    const field& flux_all = flux_in ? *flux_in : in.st.flux;
-
-    frame_extremes x = extremes_of(in);
+    const field& flux = flux_in ? *flux_in : in.st.flux;
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
-    std::vector<float> lit;
-    for (float t : x.tilt)
-        if (t >= 0) lit.push_back(t);
-    std::sort(lit.begin(), lit.end());
-    // Pick the split that costs least: pairs gathered plus pairs scattered.
-    const int r_lobe = window_radius(in, x, win.offset_x, win.offset_y, half, 0.0);
-    const double footprint = std::pow(2.0 * r_lobe + 1, 2);
-    float split = lit.empty() ? 0.0f : lit.back();
-    int R = win.radius;
-    double best = static_cast<double>(n) * n * std::pow(2.0 * R + 1, 2);
-    for (double q : {0.5, 0.7, 0.8, 0.9, 0.95, 0.98, 0.99}) {
-        if (lit.empty()) break;
-        auto k = static_cast<std::size_t>(q * static_cast<double>(lit.size() - 1));
-        int r = std::min(win.radius, window_radius(in, x, win.offset_x, win.offset_y, half, lit[k]));
-        double cost = static_cast<double>(n) * n * std::pow(2.0 * r + 1, 2) +
-                      static_cast<double>(lit.size() - k) * footprint * 1.5;
-        if (cost < best) best = cost, split = lit[k], R = r;
-    }
-    field flux = flux_all; // the regular cells
-    std::vector<int> outliers;
-    if (R < win.radius)
-        for (int c = 0; c < n * n; ++c)
-            if (x.tilt[static_cast<std::size_t>(c)] > split && flux.v[static_cast<std::size_t>(c)] > 0) {
-                outliers.push_back(c);
-                flux.v[static_cast<std::size_t>(c)] = 0;
-            }
 
-    field e(n);
-    parallel_for(n, [&](int j0, int j1) {
-        for (int jq = j0; jq < j1; ++jq) {
-            const float y0 = (jq + 0.5f) * delta;
-            const int js0 = std::max(0, jq - win.offset_y - R);
-            const int js1 = std::min(n - 1, jq - win.offset_y + R);
-            for (int iq = 0; iq < n; ++iq) {
-                const float x0 = (iq + 0.5f) * delta;
-                const int is0 = std::max(0, iq - win.offset_x - R);
-                const int is1 = std::min(n - 1, iq - win.offset_x + R);
-                float acc = 0;
-                for (int j = js0; j <= js1; ++j) {
-                    const float py = y0 - (j + 0.5f) * delta;
-                    const float* F = flux.row(j);
-                    const float* H = in.h.row(j);
-                    const float* LX = in.st.ltx.row(j);
-                    const float* LY = in.st.lty.row(j);
-                    const float* LZ = in.st.ltz.row(j);
-                    for (int i = is0; i <= is1; ++i) {
-                        if (F[i] <= 0) continue;
-                        float r2;
-                        float w = kk.weight(x0 - (i + 0.5f) * delta, py, H[i], LX[i], LY[i], LZ[i], r2);
-                        if (w == 0) continue;
-                        if (eps > 0) w *= exp_neg(eps * std::sqrt(r2));
-                        acc += F[i] * w;
-                    }
-                }
-                e.at(iq, jq) = acc * area;
-            }
-        }
-    });
-
-    // The outliers, each over the floor points its lobe can reach.
-    if (!outliers.empty()) {
-        const int chunks = std::min(static_cast<int>(outliers.size()), worker_count());
-        std::vector<field> acc(static_cast<std::size_t>(chunks));
-        parallel_for(chunks, [&](int c0, int c1) {
-            for (int c = c0; c < c1; ++c) {
-                field& out = acc[static_cast<std::size_t>(c)];
-                out = field(n, 0.0f);
-                std::size_t b0 = outliers.size() * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
-                std::size_t b1 = outliers.size() * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
-                for (std::size_t k = b0; k < b1; ++k) {
-                    const int i = outliers[k] % n, j = outliers[k] / n;
-                    const vec3 lt{in.st.ltx.at(i, j), in.st.lty.at(i, j), in.st.ltz.at(i, j)};
-                    const double column = std::max(static_cast<double>(s.depth) + in.h.at(i, j), 0.5 * in.delta);
+    const int chunks = std::min(n, worker_count());
+    std::vector<field> acc(static_cast<std::size_t>(chunks));
+    parallel_for(chunks, [&](int c0, int c1) {
+        for (int c = c0; c < c1; ++c) {
+            field& out = acc[static_cast<std::size_t>(c)];
+            out = field(n, 0.0f);
+            const int j_begin = static_cast<int>(static_cast<long long>(n) * c / chunks);
+            const int j_end = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
+            for (int j = j_begin; j < j_end; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const float f = flux.at(i, j);
+                    if (f <= 0) continue;
+                    const float h = in.h.at(i, j);
+                    const float lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j), lz = in.st.ltz.at(i, j);
+                    const vec3 lt{lx, ly, lz};
+                    const double column = std::max(static_cast<double>(s.depth) + h, 0.5 * in.delta);
                     const double xs = (i + 0.5) * in.delta, ys = (j + 0.5) * in.delta;
-                    double bx0 = -s.width, bx1 = s.width, by0 = -s.width, by1 = s.width;
+                    // The cone's footprint on the floor, as a box of floor points.
                     double cx, cy;
                     floor_hit(lt, column, cx, cy);
-                    double lx0 = cx, lx1 = cx, ly0 = cy, ly1 = cy;
+                    double bx0 = cx, bx1 = cx, by0 = cy, by1 = cy;
+                    int q0 = 0, q1 = n - 1, k0 = 0, k1 = n - 1;
                     if (for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
                             double hx, hy;
                             floor_hit(d, column, hx, hy);
-                            lx0 = std::min(lx0, hx), lx1 = std::max(lx1, hx);
-                            ly0 = std::min(ly0, hy), ly1 = std::max(ly1, hy);
+                            bx0 = std::min(bx0, hx), bx1 = std::max(bx1, hx);
+                            by0 = std::min(by0, hy), by1 = std::max(by1, hy);
                         })) {
-                        double pad = std::max(lx1 - lx0, ly1 - ly0) * (cone_pad - 1) + in.delta;
-                        bx0 = lx0 - pad, bx1 = lx1 + pad, by0 = ly0 - pad, by1 = ly1 + pad;
+                        const double pad = std::max(bx1 - bx0, by1 - by0) * (cone_pad - 1) + in.delta;
+                        q0 = std::max(0, static_cast<int>(std::floor((xs + bx0 - pad) / in.delta - 0.5)));
+                        q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1 + pad) / in.delta - 0.5)));
+                        k0 = std::max(0, static_cast<int>(std::floor((ys + by0 - pad) / in.delta - 0.5)));
+                        k1 = std::min(n - 1, static_cast<int>(std::ceil((ys + by1 + pad) / in.delta - 0.5)));
                     }
-                    const int q0 = std::max(0, static_cast<int>(std::floor((xs + bx0) / in.delta - 0.5)));
-                    const int q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1) / in.delta - 0.5)));
-                    const int k0 = std::max(0, static_cast<int>(std::floor((ys + by0) / in.delta - 0.5)));
-                    const int k1 = std::min(n - 1, static_cast<int>(std::ceil((ys + by1) / in.delta - 0.5)));
-                    const float f = flux_all.at(i, j) * area;
+                    const float fa = f * area;
                     const float xsf = (i + 0.5f) * delta, ysf = (j + 0.5f) * delta;
-                    for (int kq = k0; kq <= k1; ++kq)
-                        for (int q = q0; q <= q1; ++q) {
-                            float r2;
-                            float w = kk.weight((q + 0.5f) * delta - xsf, (kq + 0.5f) * delta - ysf, in.h.at(i, j),
-                                                static_cast<float>(lt[0]), static_cast<float>(lt[1]),
-                                                static_cast<float>(lt[2]), r2);
-                            if (w == 0) continue;
-                            if (eps > 0) w *= exp_neg(eps * std::sqrt(r2));
-                            out.at(q, kq) += f * w;
-                        }
+                    for (int kq = k0; kq <= k1; ++kq) {
+                        const float py = (kq + 0.5f) * delta - ysf;
+                        float* row = out.row(kq);
+                        if (eps > 0)
+                            for (int q = q0; q <= q1; ++q) {
+                                float r2;
+                                float w = kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                                row[q] += fa * w * exp_neg(eps * std::sqrt(r2));
+                            }
+                        else
+                            for (int q = q0; q <= q1; ++q) {
+                                float r2;
+                                row[q] += fa * kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                            }
+                    }
                 }
-            }
-        });
-        for (const field& a_ : acc)
-            for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += a_.v[k];
-    }
+        }
+    });
+    field e = std::move(acc[0]);
+    for (int c = 1; c < chunks; ++c)
+        for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += acc[static_cast<std::size_t>(c)].v[k];
     return e;
 }
 

@@ -159,6 +159,7 @@ void http_session::on_read(beast::error_code ec, std::size_t) {
         req.keep_alive(false);
         stopping_ = true;
         busy_ = true;
+        linger_ = true;
         bool body = ec == http::error::body_limit;
         return send_error(req, body ? http::status::payload_too_large : http::status::request_header_fields_too_large,
                           "too_large",
@@ -207,6 +208,17 @@ void http_session::on_write(bool close, beast::error_code ec, std::size_t) {
 void http_session::do_close() {
     beast::error_code ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if (!linger_ || ec) return;
+    // Closing with unread data would reset the connection and could destroy the
+    // error response in flight; read what the client still sends, for a while.
+    drain_.resize(64 * 1024);
+    stream_.expires_after(std::chrono::seconds(2));
+    stream_.async_read_some(net::buffer(drain_), beast::bind_front_handler(&http_session::on_drain, shared_from_this()));
+}
+
+void http_session::on_drain(beast::error_code ec, std::size_t) {
+    if (ec) return; // eof, timeout or reset: done
+    stream_.async_read_some(net::buffer(drain_), beast::bind_front_handler(&http_session::on_drain, shared_from_this()));
 }
 
 void http_session::send_json(const request& req, http::status st, const nlohmann::json& j) {

@@ -37,6 +37,7 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     void send(response&& res);
     void on_write(bool close, beast::error_code ec, std::size_t bytes);
     void do_close();
+    void on_drain(beast::error_code ec, std::size_t bytes);
 
     void rest_render(const request& req, nlohmann::json scene_json, format fmt, view v,
                      std::optional<field> heightfield);
@@ -54,8 +55,8 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     std::uint64_t session_id_ = 0;
     bool busy_ = false;      // a request is being answered
     bool stopping_ = false;  // close after the current response
-    unsigned version_ = 11;
-    bool keep_alive_ = true;
+    bool linger_ = false;    // a refused body: read and drop what the client still sends
+    std::string drain_;
 };
 
 } // namespace pond

@@ -1,0 +1,34 @@
+# tests/server/: the render server against its real binary on an ephemeral
+# port, from a Beast client (server_test.cpp) and from an independent Python
+# `websockets` client (test_ws.py; Debian's /usr/bin/python3).
+if(NOT TARGET pond-server)
+  return()
+endif()
+
+find_package(Boost 1.74 REQUIRED)
+add_executable(server_test server_test.cpp)
+target_link_libraries(server_test PRIVATE pond_test_main pond_io Boost::headers Threads::Threads)
+target_compile_definitions(server_test PRIVATE POND_SERVER_BIN="$<TARGET_FILE:pond-server>")
+if(TARGET pond)
+  target_compile_definitions(server_test PRIVATE POND_CLI_BIN="$<TARGET_FILE:pond>")
+  add_dependencies(server_test pond)
+endif()
+add_dependencies(server_test pond-server)
+add_test(NAME server.beast COMMAND server_test)
+set_tests_properties(server.beast PROPERTIES TIMEOUT 180 LABELS server)
+
+find_program(POND_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(POND_SYSTEM_PYTHON)
+  set(cli_arg "")
+  if(TARGET pond)
+    set(cli_arg --cli $<TARGET_FILE:pond>)
+  endif()
+  foreach(t impulse_frames_change_near_the_impulse auto_backend two_viewers_see_the_same_frames
+            bad_inputs_get_errors_and_the_server_keeps_serving slow_viewer_does_not_slow_others
+            sigterm_closes_viewers_going_away rest_render_matches_pond_render)
+    add_test(NAME server.py.${t}
+             COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ws.py
+                     --server $<TARGET_FILE:pond-server> ${cli_arg} ${t})
+    set_tests_properties(server.py.${t} PROPERTIES TIMEOUT 120 LABELS server)
+  endforeach()
+endif()

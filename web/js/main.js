@@ -1,0 +1,220 @@
+// main.js: wires the page together: the connection, the canvas, pointer
+// input, the controls and the feedback panel. Exposes `window.pond` (the
+// state the browser tests read; handy in the console too).
+
+import { PondConnection } from './connection.js';
+import { FrameView } from './frames.js';
+import { PointerInput, LatencyMeter } from './pointer.js';
+import { Controls } from './controls.js';
+import { FpsMeter, PassChart, describePlan } from './stats.js';
+import { fmt } from './protocol.js';
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const pondName = params.get('pond') || 'default';
+const token = params.get('token') || undefined;
+const initialView = params.get('view') === 'height' ? 'height' : 'caustics';
+const initialFps = Math.min(60, Math.max(1, Number(params.get('fps')) || 30));
+
+$('pond-name').textContent = pondName;
+document.title = `${pondName} · Pond`;
+
+const state = {
+  pond: pondName,
+  viewer: null,
+  scene: null,
+  limits: null,
+  renderer: null,
+  connection: 'connecting',
+  errors: [], // every server error, newest last
+  stats: null,
+  paused: false,
+};
+
+const latency = new LatencyMeter();
+const fps = new FpsMeter();
+const chart = new PassChart($('passes'));
+
+const conn = new PondConnection({ pond: pondName, token, prefs: { view: initialView, fps: initialFps } });
+
+const frames = new FrameView($('view'), {
+  onMeta: (meta, at) => latency.onFrameMeta(meta, at),
+  onDrawn: (meta, receivedAt, drawnAt) => {
+    latency.onDrawn(meta, receivedAt, drawnAt);
+    fps.tick(drawnAt);
+    showFrame(meta);
+  },
+  ack: (frame) => conn.send({ type: 'ack', frame }),
+});
+
+const controls = new Controls($('control-form'), {
+  sendScene: (scene) => conn.send({ type: 'scene', scene }),
+  sendView: (v) => conn.send({ type: 'view', ...v }),
+});
+controls.setView({ view: initialView, fps: initialFps });
+controls.setEnabled(false);
+
+function sendImpulse(x, y, strength) {
+  const msg = { type: 'impulse', x, y, tag: latency.tag() };
+  if (strength !== undefined) msg.strength = strength;
+  return conn.send(msg);
+}
+
+const pointer = new PointerInput($('view'), { send: ({ x, y }) => sendImpulse(x, y), trailHz: 20, marker: $('marker') });
+
+// --- connection state ------------------------------------------------------
+let countdown = null;
+conn.on('state', (s) => {
+  state.connection = s.state;
+  const el = $('conn');
+  el.dataset.state = s.state;
+  clearInterval(countdown);
+  $('retry').hidden = s.state !== 'reconnecting' || !s.delay;
+  if (s.state === 'live') {
+    $('conn-text').textContent = 'live';
+    $('veil').hidden = true;
+    controls.setEnabled(true);
+  } else {
+    controls.setEnabled(false);
+    $('veil').hidden = false;
+    if (s.state === 'reconnecting' && s.delay) {
+      const tick = () => {
+        const left = Math.max(0, (s.at - performance.now()) / 1000);
+        $('conn-text').textContent = `reconnecting in ${left.toFixed(1)} s (try ${s.attempt})`;
+        $('veil-text').textContent = `connection lost (${s.why}) — reconnecting…`;
+      };
+      tick();
+      countdown = setInterval(tick, 200);
+    } else {
+      const text = s.state === 'reconnecting' ? 'reconnecting…' : s.state === 'closed' ? 'closed' : 'connecting…';
+      $('conn-text').textContent = text;
+      if (s.state !== 'reconnecting') $('veil-text').textContent = text;
+    }
+  }
+});
+$('retry').addEventListener('click', () => conn.retryNow());
+
+conn.on('hello', (h) => {
+  state.viewer = h.viewer;
+  state.scene = h.scene;
+  state.limits = h.limits;
+  state.renderer = h.renderer;
+  frames.reset();
+  latency.reset();
+  controls.setLimits(h.limits);
+  controls.setScene(h.scene, { force: true });
+  if (h.view) controls.setView(h.view);
+  const r = h.renderer || {};
+  $('renderer').textContent = `renderer ${r.name || '?'} on ${r.backend || '?'} · viewer ${h.viewer}`;
+  if (state.paused) conn.send({ type: 'pause' });
+});
+
+conn.on('scene', (m) => {
+  state.scene = m.scene;
+  controls.setScene(m.scene, { force: m.by !== state.viewer });
+});
+
+conn.on('impulse', (m) => latency.onImpulse(m, state.viewer));
+
+conn.on('stats', (s) => {
+  state.stats = s;
+  $('pond-fps').textContent = fmt(s.pond_fps, 3);
+  $('viewers').textContent = String(s.viewers);
+  $('render-ms').textContent = `${fmt(s.render_ms, 3)} ms`;
+});
+
+conn.on('error', (e) => showError(e));
+conn.on('frame', (buf) => frames.push(buf));
+
+// --- errors ----------------------------------------------------------------
+function showError(e) {
+  state.errors.push(e);
+  if (state.errors.length > 50) state.errors.shift();
+  const box = $('errors');
+  const item = document.createElement('div');
+  item.className = 'error';
+  const label = controls.markInvalid(e.field);
+  const code = document.createElement('strong');
+  code.textContent = e.code || 'error';
+  const msg = document.createElement('span');
+  msg.className = 'error-message';
+  msg.textContent = e.message || '';
+  item.append(code, ' ', msg);
+  if (e.field) {
+    const f = document.createElement('span');
+    f.className = 'error-field';
+    f.textContent = label ? `field ${e.field} (${label})` : `field ${e.field}`;
+    item.append(' ', f);
+  }
+  const close = document.createElement('button');
+  close.type = 'button';
+  close.className = 'link-button';
+  close.textContent = 'dismiss';
+  close.addEventListener('click', () => item.remove());
+  item.append(close);
+  // Rate-limit errors come in runs; keep one of each kind on screen.
+  for (const old of box.querySelectorAll('.error')) if (old.dataset.key === `${e.code}|${e.field}`) old.remove();
+  item.dataset.key = `${e.code}|${e.field}`;
+  box.append(item);
+  while (box.children.length > 3) box.firstElementChild.remove();
+  setTimeout(() => item.remove(), 10000);
+}
+
+// --- frames and the feedback panel -----------------------------------------
+function showFrame(meta) {
+  const d = describePlan(meta.plan);
+  $('plan').textContent = d.head;
+  $('plan-passes').textContent = d.passes;
+  const chips = $('plan-effects');
+  chips.replaceChildren(
+    ...d.effects.map(([name, on]) => {
+      const li = document.createElement('li');
+      li.className = on ? 'chip on' : 'chip off';
+      li.textContent = name;
+      li.title = on ? `${name}: applied` : `${name}: off in this plan`;
+      return li;
+    }),
+  );
+  chart.update(meta.passes);
+  $('pass-total').textContent = meta.render_ms != null ? `${fmt(meta.render_ms, 3)} ms` : '';
+  $('view').dataset.frame = meta.frame;
+}
+
+setInterval(() => {
+  $('fps').textContent = state.connection === 'live' ? fmt(fps.value(), 3) : '–';
+  const last = latency.last;
+  $('latency').textContent = last ? `${Math.round(last.frame)} ms` : '–';
+  $('latency-screen').textContent = last && last.screen != null ? `${Math.round(last.screen)} ms` : '–';
+  const med = latency.median('frame');
+  $('latency').title = med != null ? `median of the last ${latency.samples.length}: ${Math.round(med)} ms` : '';
+  $('skipped').textContent = String(frames.skipped);
+}, 250);
+
+// --- buttons ---------------------------------------------------------------
+$('calm').addEventListener('click', () => conn.send({ type: 'scene', scene: { impulses: [] } }));
+$('pause').addEventListener('click', () => {
+  state.paused = !state.paused;
+  conn.send({ type: state.paused ? 'pause' : 'resume' });
+  $('pause').setAttribute('aria-pressed', String(state.paused));
+  $('pause').textContent = state.paused ? 'Resume frames' : 'Pause frames';
+});
+
+document.addEventListener('visibilitychange', () => {
+  // A hidden tab asks for no frames; it gets the current one on return.
+  if (state.paused) return;
+  conn.send({ type: document.hidden ? 'pause' : 'resume' });
+});
+
+window.pond = {
+  state,
+  conn,
+  frames,
+  latency,
+  pointer,
+  controls,
+  fps: () => fps.value(),
+  impulse: sendImpulse,
+  send: (m) => conn.send(m),
+};
+
+conn.open();

@@ -273,6 +273,67 @@ def rest_render_matches_pond_render():
         assert s.stop()[0] == 0
 
 
+PROTO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "proto")
+
+
+def check_against_schema(kind, msg):
+    """Required keys present, no key the schema does not list, const type/version."""
+    with open(os.path.join(PROTO, "ws", f"{kind}.schema.json")) as f:
+        sch = json.load(f)
+    for k in sch["required"]:
+        assert k in msg, f"{kind}: missing {k} in {msg}"
+    for k in msg:
+        assert k in sch["properties"], f"{kind}: {k} is not in the schema"
+    for k, p in sch["properties"].items():
+        if "const" in p and k in msg:
+            assert msg[k] == p["const"], (kind, k, msg[k])
+        if "enum" in p and k in msg:
+            assert msg[k] in p["enum"], (kind, k, msg[k])
+
+
+async def examples_and_schemas_match_the_server():
+    ex = os.path.join(PROTO, "examples", "ws")
+    s = server()
+    try:
+        v = await Viewer.join(s, pond="proto", size=64)
+        check_against_schema("server.hello", v.hello)
+        seen = set()
+        # Every valid client example is accepted: no error comes back.
+        for name in ("impulse", "view", "ack", "pause", "resume", "scene"):
+            with open(os.path.join(ex, "client", name + ".json")) as f:
+                msg = json.load(f)
+            check_against_schema("client." + name, msg)
+            await v.send(msg)
+        t0 = time.time()
+        while time.time() - t0 < 2:
+            try:
+                kind, m = await v.recv(timeout=0.5)
+            except asyncio.TimeoutError:
+                continue
+            if kind == "frame":
+                check_against_schema("server.frame", m[0])
+                seen.add("frame")
+            else:
+                assert m["type"] != "error", m
+                check_against_schema("server." + m["type"], m)
+                seen.add(m["type"])
+        assert {"impulse", "scene", "frame", "stats"} <= seen, seen
+        for name in ("impulse", "error", "stats", "scene", "frame"):
+            with open(os.path.join(ex, "server", name + ".json")) as f:
+                check_against_schema("server." + name, json.load(f))
+        # Every invalid example gets the error it documents.
+        for name in sorted(os.listdir(os.path.join(ex, "invalid"))):
+            with open(os.path.join(ex, "invalid", name)) as f:
+                case = json.load(f)
+            await v.send(case["message"])
+            e = await v.next_text("error")
+            check_against_schema("server.error", e)
+            assert (e["code"], e["field"]) == (case["expect"]["code"], case["expect"]["field"]), (name, e)
+            print(f"{name:28} -> {e['message']}")
+    finally:
+        assert s.stop()[0] == 0
+
+
 def main():
     global ARGS
     p = argparse.ArgumentParser()

@@ -1,0 +1,210 @@
+# openapi.yaml: the REST API of the Pond render server (`pond serve`).
+openapi: 3.0.3
+info:
+  title: Pond render server
+  version: "1"
+  description: |
+    Renders caustics of a pond (Trendall & Stewart, EGWR 2000) and serves the
+    shared live ponds of the WebSocket protocol (proto/ws/README.md).
+    When the server runs with --token, /api/* and /metrics need
+    `Authorization: Bearer TOKEN` (or `?token=`); /livez, /readyz and the web
+    client do not. Every response says which method and backend ran in
+    X-Pond-Method and X-Pond-Backend (renders). Errors are JSON:
+    {"error":{"code","message","field"}}; `message` reads "<field>: <reason>".
+    Limits: bodies <= 1 MiB (413), REST grid <= 2048, 100 impulses/s per
+    client address (429), 16 renders queued (503 busy).
+servers:
+  - url: http://127.0.0.1:8080
+components:
+  securitySchemes:
+    token: {type: http, scheme: bearer}
+  schemas:
+    error:
+      type: object
+      required: [error]
+      properties:
+        error:
+          type: object
+          required: [code, message, field]
+          properties:
+            code: {type: string, example: bad_request}
+            message: {type: string, example: "light.elevation: must be in (0, 90], got 100"}
+            field: {type: string, example: light.elevation}
+    render_body:
+      description: |
+        A scene (proto/scene.schema.json; every key optional, defaults as
+        `pond render`) plus three keys of the request:
+      allOf:
+        - {$ref: "../proto/scene.schema.json"}
+        - type: object
+          properties:
+            format: {type: string, enum: [png, png16, npy], default: png,
+                     description: "png: 8-bit tone-mapped RGB; png16: 16-bit grey round(E/E_flat*16384); npy: float32 E in W/m^2. Overrides Accept."}
+            view: {type: string, enum: [caustics, height], default: caustics}
+            heightfield:
+              description: |
+                Replaces the wave model; its size sets the grid (<= 2048). Either
+                a base64 string of a .npy file (float32 or float64, square, C
+                order, a[j][i] with row j = y) or a nested array [[...], ...] of
+                N rows of N numbers, metres.
+              oneOf:
+                - {type: string, format: byte}
+                - {type: array, items: {type: array, items: {type: number}}}
+    impulse:
+      type: object
+      required: [x, y]
+      additionalProperties: false
+      properties:
+        x: {type: number, minimum: 0, maximum: 1}
+        y: {type: number, minimum: 0, maximum: 1}
+        strength: {type: number, minimum: -10, maximum: 10, default: 1}
+        tag: {type: integer}
+    pond:
+      type: object
+      properties:
+        name: {type: string}
+        viewers: {type: integer}
+        frame: {type: integer}
+        time: {type: number}
+        impulses: {type: array, items: {type: integer}}
+        fps: {type: number}
+        render_ms: {type: number}
+        scene: {type: object, description: "only in GET /api/v1/ponds/{name}"}
+  headers:
+    method: {schema: {type: string}, description: "reference | exact | splat | paper | paper8"}
+    backend: {schema: {type: string}, description: "cpu | gl"}
+    passes: {schema: {type: string}, description: "name=ms, ... of every pass run"}
+  responses:
+    image:
+      description: The render, byte-identical to `pond render` of the same scene on the same backend.
+      headers:
+        X-Pond-Method: {$ref: "#/components/headers/method"}
+        X-Pond-Backend: {$ref: "#/components/headers/backend"}
+        X-Pond-Passes: {$ref: "#/components/headers/passes"}
+        X-Pond-Grid: {schema: {type: integer}}
+        X-Pond-Render-Ms: {schema: {type: number}}
+      content:
+        image/png: {schema: {type: string, format: binary}}
+        application/x-npy: {schema: {type: string, format: binary}}
+    error:
+      description: An error naming the field.
+      content:
+        application/json: {schema: {$ref: "#/components/schemas/error"}}
+security:
+  - token: []
+paths:
+  /api/v1/render:
+    post:
+      summary: Render a scene
+      requestBody:
+        required: true
+        content:
+          application/json: {schema: {$ref: "#/components/schemas/render_body"}}
+      parameters:
+        - {name: Accept, in: header, schema: {type: string}, description: "application/x-npy selects npy when the body has no format"}
+      responses:
+        "200": {$ref: "#/components/responses/image"}
+        "400": {$ref: "#/components/responses/error"}
+        "401": {$ref: "#/components/responses/error"}
+        "413": {$ref: "#/components/responses/error"}
+        "503": {$ref: "#/components/responses/error"}
+    get:
+      summary: Render the default scene with a few values changed
+      description: |
+        Every query parameter sets one scene value as `pond render --set` does:
+        grid, method, time, depth, width, kernel, and the aliases elevation,
+        azimuth, irradiance, pattern (light.*), scattering, extinction, ior
+        (water.*); any dotted path (effects.fresnel=false) works too. format
+        and view as in the POST body.
+      parameters:
+        - {name: grid, in: query, schema: {type: integer, minimum: 1, maximum: 2048}}
+        - {name: method, in: query, schema: {type: string, enum: [reference, exact, splat, paper, paper8]}}
+        - {name: time, in: query, schema: {type: number}}
+        - {name: elevation, in: query, schema: {type: number}}
+        - {name: azimuth, in: query, schema: {type: number}}
+        - {name: depth, in: query, schema: {type: number}}
+        - {name: format, in: query, schema: {type: string, enum: [png, png16, npy]}}
+        - {name: view, in: query, schema: {type: string, enum: [caustics, height]}}
+      responses:
+        "200": {$ref: "#/components/responses/image"}
+        "400": {$ref: "#/components/responses/error"}
+        "401": {$ref: "#/components/responses/error"}
+        "503": {$ref: "#/components/responses/error"}
+  /api/v1/ponds:
+    get:
+      summary: The live ponds
+      responses:
+        "200":
+          description: Ponds
+          content:
+            application/json:
+              schema: {type: object, properties: {ponds: {type: array, items: {$ref: "#/components/schemas/pond"}}}}
+  /api/v1/ponds/{name}:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string, pattern: "^[A-Za-z0-9_.-]{1,64}$"}}
+    get:
+      summary: One pond, with its scene
+      responses:
+        "200": {description: The pond, content: {application/json: {schema: {$ref: "#/components/schemas/pond"}}}}
+        "400": {$ref: "#/components/responses/error"}
+        "404": {$ref: "#/components/responses/error"}
+  /api/v1/ponds/{name}/impulses:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string}}
+    post:
+      summary: Drop a pebble into a live pond (its viewers get the impulse message, viewer 0)
+      requestBody:
+        required: true
+        content: {application/json: {schema: {$ref: "#/components/schemas/impulse"}}}
+      responses:
+        "201": {description: The impulse as broadcast, content: {application/json: {schema: {$ref: "../proto/ws/server.impulse.schema.json"}}}}
+        "400": {$ref: "#/components/responses/error"}
+        "404": {$ref: "#/components/responses/error"}
+        "429": {$ref: "#/components/responses/error"}
+  /livez:
+    get:
+      security: []
+      summary: The process is up
+      responses:
+        "200": {description: '{"status":"ok"}'}
+  /readyz:
+    get:
+      security: []
+      summary: Ready once a backend is up; says which
+      responses:
+        "200": {description: '{"ready":true,"backend":"gl","renderer":"NVIDIA ...","note"?}'}
+        "503": {description: '{"ready":false,"reason":...}'}
+  /metrics:
+    get:
+      summary: Prometheus text 0.0.4
+      description: |
+        pond_frames_rendered_total{backend}, pond_frame_seconds (histogram),
+        pond_pass_seconds{pass} (histogram), pond_encode_seconds,
+        pond_rest_render_seconds, pond_viewers, pond_ponds,
+        pond_frames_sent_total, pond_frames_dropped_total,
+        pond_ws_messages_total, pond_errors_total{code},
+        pond_http_responses_total{status}.
+      responses:
+        "200": {description: metrics, content: {text/plain: {schema: {type: string}}}}
+  /ws:
+    get:
+      security: []
+      summary: WebSocket upgrade to the live protocol (proto/ws/README.md)
+      parameters:
+        - {name: pond, in: query, schema: {type: string, default: default}}
+        - {name: token, in: query, schema: {type: string}}
+      responses:
+        "101": {description: Switching protocols}
+        "400": {$ref: "#/components/responses/error"}
+        "403": {$ref: "#/components/responses/error"}
+        "503": {$ref: "#/components/responses/error"}
+  /{path}:
+    get:
+      security: []
+      summary: The static web client (--web DIR, default ./web); / is index.html
+      description: No '..' segments, hidden files or backslashes, percent-encoded or not (400); only files under the directory.
+      parameters:
+        - {name: path, in: path, required: true, schema: {type: string}}
+      responses:
+        "200": {description: The file with its MIME type}
+        "404": {$ref: "#/components/responses/error"}

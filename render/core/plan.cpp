@@ -1,7 +1,10 @@
 // plan.cpp: the passes a scene needs, and nothing it does not (MODEL.md section 6).
 #include "plan.h"
 
+#include "methods.h"
 #include "optics.h"
+
+#include <algorithm>
 
 #include <cmath>
 
@@ -19,6 +22,7 @@ nlohmann::json render_plan::to_json() const {
     auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
     return {
         {"method", std::string(pond::to_string(meth))},
+        {"accuracy", std::string(pond::to_string(accuracy))},
         {"grid", grid},
         {"flat", flat},
         {"heightfield_given", heightfield_given},
@@ -41,10 +45,30 @@ nlohmann::json render_plan::to_json() const {
     };
 }
 
+double exact_pair_estimate(const scene& s) {
+    const double delta = s.width / s.grid;
+    const double column = std::max(s.depth, 0.5 * delta);
+    const double r = lobe_footprint_radius(s, flat(s), lobe_for(s), exact_neglected_mass, column) / delta;
+    const double side = std::min(2 * r + 1, static_cast<double>(s.grid));
+    return static_cast<double>(s.grid) * s.grid * side * side;
+}
+
+method method_for(const scene& s, accuracy_level a) {
+    switch (a) {
+    case accuracy_level::none: return s.meth;
+    case accuracy_level::fast: return method::splat;
+    case accuracy_level::exact: return method::exact;
+    case accuracy_level::balanced:
+        return exact_pair_estimate(s) <= balanced_pair_budget ? method::exact : method::splat;
+    }
+    return s.meth;
+}
+
 render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_given,
                       double height_bound) {
     render_plan p;
     p.meth = s.meth;
+    p.accuracy = s.accuracy;
     p.grid = s.grid;
     p.heightfield_given = heightfield_given;
     p.live_impulses = src.live_impulses;

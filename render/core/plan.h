@@ -21,6 +21,7 @@ struct pass_desc {
 
 struct render_plan {
     method meth = method::splat;
+    accuracy_level accuracy = accuracy_level::none; // what was asked, if not a method
     int grid = 0;
     bool flat = false;          // no live impulse and no heightfield given: E is reused
     bool heightfield_given = false;
@@ -38,6 +39,16 @@ struct render_plan {
 };
 
 // `height_bound` bounds |h| (from the wave sources, or from a given field).
+// The method an accuracy request gets, from docs/accuracy.md's measurements:
+// fast -> splat (the fastest method within a few per cent RMS of the
+// reference everywhere we measured; paper is slower on the CPU and loses most
+// of the contrast); exact -> exact; balanced -> exact when its pair count is
+// at most balanced_pair_budget (about 0.1 s on two cores), else splat.
+method method_for(const scene& s, accuracy_level a);
+inline constexpr double balanced_pair_budget = 2e7;
+// (cells) x (floor points in one lobe's footprint) that exact sums.
+double exact_pair_estimate(const scene& s);
+
 render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_given,
                       double height_bound = -1);
 

@@ -4,6 +4,7 @@
 #include "scene.h"
 
 #include "pattern.h"
+#include "plan.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -19,6 +20,16 @@ std::string_view to_string(method m) {
     case method::splat: return "splat";
     case method::paper: return "paper";
     case method::paper8: return "paper8";
+    }
+    return "?";
+}
+
+std::string_view to_string(accuracy_level a) {
+    switch (a) {
+    case accuracy_level::none: return "none";
+    case accuracy_level::fast: return "fast";
+    case accuracy_level::balanced: return "balanced";
+    case accuracy_level::exact: return "exact";
     }
     return "?";
 }
@@ -193,7 +204,9 @@ std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
 }
 
 void apply(scene& s, const json& j, const parse_options& opt) {
-    for (auto& [k, v] : object(j, "").items()) {
+    if (object(j, "").contains("method") && j.contains("accuracy"))
+        throw scene_error("accuracy", "give either method or accuracy, not both");
+    for (auto& [k, v] : j.items()) {
         if (k == "grid") s.grid = integer(v, k, 1, scene_limits::max_grid);
         else if (k == "width") s.width = number(v, k, {0, 1000, true});
         else if (k == "depth") s.depth = number(v, k, {1e-4, 100});
@@ -203,6 +216,14 @@ void apply(scene& s, const json& j, const parse_options& opt) {
             if (!parse_method(v.get<std::string>(), s.meth))
                 throw scene_error(k, "must be one of reference, exact, splat, paper, paper8, got " +
                                          shown(v));
+            s.accuracy = accuracy_level::none;
+        } else if (k == "accuracy") {
+            std::string a = v.is_string() ? v.get<std::string>() : "";
+            if (a == "fast") s.accuracy = accuracy_level::fast;
+            else if (a == "balanced") s.accuracy = accuracy_level::balanced;
+            else if (a == "exact") s.accuracy = accuracy_level::exact;
+            else if (!v.is_string()) throw scene_error(k, "must be a string, got " + type_name(v));
+            else throw scene_error(k, "must be one of fast, balanced, exact, got " + shown(v));
         } else if (k == "kernel") {
             s.kernel = integer(v, k, 1, scene_limits::max_kernel);
             if (s.kernel % 2 == 0) throw scene_error(k, "must be odd, got " + shown(v));
@@ -250,6 +271,7 @@ scene apply_scene_patch(const scene& base, const json& patch, const parse_option
     scene s = base;
     apply(s, patch, opt);
     validate_scene(s, opt);
+    if (s.accuracy != accuracy_level::none) s.meth = method_for(s, s.accuracy);
     return s;
 }
 
@@ -261,7 +283,7 @@ json to_json(const scene& s) {
     json imp = json::array();
     for (const impulse& i : s.impulses)
         imp.push_back({{"x", i.x}, {"y", i.y}, {"t", i.t}, {"strength", i.strength}});
-    return {
+    json out = {
         {"grid", s.grid},
         {"width", s.width},
         {"depth", s.depth},
@@ -291,6 +313,13 @@ json to_json(const scene& s) {
           {"reflection_order", s.waves.reflection_order}}},
         {"impulses", imp},
     };
+    // A scene that asked for an accuracy keeps asking for it; the frame's plan
+    // says which method that chose.
+    if (s.accuracy != accuracy_level::none) {
+        out.erase("method");
+        out["accuracy"] = std::string(to_string(s.accuracy));
+    }
+    return out;
 }
 
 void set_scene_value(json& j, std::string_view assignment) {

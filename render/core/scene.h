@@ -18,6 +18,9 @@
 namespace pond {
 
 enum class method { reference, exact, splat, paper, paper8 };
+// Accuracy as a request: the renderer picks the method (plan.h, method_for).
+enum class accuracy_level { none, fast, balanced, exact };
+std::string_view to_string(accuracy_level a);
 inline constexpr method all_methods[] = {method::reference, method::exact, method::splat,
                                          method::paper, method::paper8};
 std::string_view to_string(method m);
@@ -78,6 +81,7 @@ struct scene {
     double depth = 0.3; // D, m
     double time = 1.2;  // t, s
     method meth = method::splat;
+    accuracy_level accuracy = accuracy_level::none; // set: meth was chosen from it
     int kernel = 7;     // the paper's K (odd)
     light_desc light;
     double air_ior = 1.0;

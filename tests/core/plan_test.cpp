@@ -85,3 +85,24 @@ TEST_CASE("the lobe never gets narrower than the floor grid resolves") {
     s.scattering = 10;
     CHECK_FALSE(plan_of(s).lobe.clamped);
 }
+
+TEST_CASE("accuracy as a request picks the method, and the plan says which") {
+    scene fast = parse_scene({{"accuracy", "fast"}});
+    CHECK(fast.meth == method::splat);
+    CHECK(make_plan(fast, collect_wave_sources(fast), false).to_json()["method"] == "splat");
+    CHECK(make_plan(fast, collect_wave_sources(fast), false).to_json()["accuracy"] == "fast");
+    CHECK(parse_scene({{"accuracy", "exact"}}).meth == method::exact);
+    // balanced: exact where it is cheap, splat where it is not.
+    CHECK(parse_scene({{"accuracy", "balanced"}, {"grid", 64}}).meth == method::exact);
+    CHECK(parse_scene({{"accuracy", "balanced"}, {"grid", 1024}}).meth == method::splat);
+    // A later explicit method wins; both at once is an error.
+    scene s = apply_scene_patch(fast, {{"method", "paper"}});
+    CHECK(s.meth == method::paper);
+    CHECK(s.accuracy == accuracy_level::none);
+    CHECK_THROWS_WITH(parse_scene({{"accuracy", "fast"}, {"method", "exact"}}),
+                      "accuracy: give either method or accuracy, not both");
+    CHECK_THROWS_WITH(parse_scene({{"accuracy", "perfect"}}),
+                      "accuracy: must be one of fast, balanced, exact, got \"perfect\"");
+    // The request survives a round trip.
+    CHECK(parse_scene(to_json(fast)).accuracy == accuracy_level::fast);
+}

@@ -191,6 +191,18 @@ struct exact_kernel {
         const float w = exp_neg(expo) * inv_z * column * rinv * rinv * rinv;
         return ((dot > 0) & (expo <= 87.0f)) ? w : 0.0f;
     }
+    // The same value, testing before evaluating: for loops where most pairs are 0.
+    float weight_if_any(float px, float py, float h, float lx, float ly, float lz, float& r2) const {
+        const float column = std::max(D + h, half_cell);
+        const float pz = -column;
+        r2 = px * px + py * py + pz * pz;
+        if (lx * px + ly * py + lz * pz <= 0) return 0;
+        const float cx = ly * pz - lz * py, cy = lz * px - lx * pz, cz = lx * py - ly * px;
+        const float expo = a * (cx * cx + cy * cy + cz * cz) / r2;
+        if (expo > 87.0f) return 0;
+        const float rinv = 1.0f / std::sqrt(r2);
+        return exp_neg(expo) * inv_z * column * rinv * rinv * rinv;
+    }
 };
 
 exact_kernel kernel_of(const method_inputs& in) {
@@ -271,12 +283,13 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
                     floor_hit(lt, column, cx, cy);
                     double bx0 = cx, bx1 = cx, by0 = cy, by1 = cy;
                     int q0 = 0, q1 = n - 1, k0 = 0, k1 = n - 1;
-                    if (for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
+                    const bool bounded = for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
                             double hx, hy;
                             floor_hit(d, column, hx, hy);
                             bx0 = std::min(bx0, hx), bx1 = std::max(bx1, hx);
                             by0 = std::min(by0, hy), by1 = std::max(by1, hy);
-                        })) {
+                        });
+                    if (bounded) {
                         const double pad = std::max(bx1 - bx0, by1 - by0) * (cone_pad - 1) + in.delta;
                         q0 = std::max(0, static_cast<int>(std::floor((xs + bx0 - pad) / in.delta - 0.5)));
                         q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1 + pad) / in.delta - 0.5)));
@@ -288,7 +301,15 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
                     for (int kq = k0; kq <= k1; ++kq) {
                         const float py = (kq + 0.5f) * delta - ysf;
                         float* row = out.row(kq);
-                        if (eps > 0)
+                        if (!bounded) {
+                            // A cone reaching the horizon covers the whole pond, most of it
+                            // at zero weight: test before evaluating.
+                            for (int q = q0; q <= q1; ++q) {
+                                float r2;
+                                float w = kk.weight_if_any((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                                if (w > 0) row[q] += fa * w * (eps > 0 ? exp_neg(eps * std::sqrt(r2)) : 1.0f);
+                            }
+                        } else if (eps > 0)
                             for (int q = q0; q <= q1; ++q) {
                                 float r2;
                                 float w = kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);

@@ -27,7 +27,10 @@ class program {
     program() = default;
     program(std::string_view name, const std::vector<std::string>& defines);
     ~program();
-    program(program&& o) noexcept : id_(o.id_) { o.id_ = 0; }
+    program(program&& o) noexcept : id_(o.id_) {
+        o.id_ = 0;
+        for (int i = 0; i < 3; ++i) local_[i] = o.local_[i]; // (was lost: 64x the groups)
+    }
     program& operator=(program&& o) noexcept;
     program(const program&) = delete;
     program& operator=(const program&) = delete;

@@ -105,7 +105,7 @@ void apply_file(server_config& c, const std::string& path) {
                 static const char* known[] = {"ws_max_message", "rest_max_body", "rest_max_grid",
                                               "live_max_grid", "max_viewers", "impulse_rate",
                                               "max_pond_impulses", "max_fps", "default_fps",
-                                              "rest_queue", "error_burst", "error_window_s",
+                                              "rest_queue", "rest_threads", "error_burst", "error_window_s",
                                               "pond_linger_s", "shutdown_grace_s"};
                 bool ok = false;
                 for (auto* kk : known) ok = ok || lk == kk;
@@ -122,6 +122,7 @@ void apply_file(server_config& c, const std::string& path) {
             read_num(v, "max_fps", l.max_fps, 1, 240, lw);
             read_num(v, "default_fps", l.default_fps, 1, 240, lw);
             read_num(v, "rest_queue", l.rest_queue, 1, 10000, lw);
+            read_num(v, "rest_threads", l.rest_threads, 1, 64, lw);
             read_num(v, "error_burst", l.error_burst, 1, 100000, lw);
             read_num(v, "error_window_s", l.error_window_s, 0.1, 3600, lw);
             read_num(v, "pond_linger_s", l.pond_linger_s, 0, 86400, lw);

@@ -20,7 +20,10 @@ void renderer::stop() {
         stopping_ = true;
     }
     cv_.notify_all();
+    rest_cv_.notify_all();
     if (thread_.joinable()) thread_.join();
+    for (auto& t : rest_workers_) t.join();
+    rest_workers_.clear();
 }
 
 void renderer::wake() {
@@ -34,11 +37,28 @@ void renderer::wake() {
 bool renderer::submit(job j) {
     {
         std::lock_guard lk(mu_);
-        if (stopping_ || !ready_ || static_cast<int>(jobs_.size()) >= lim_.rest_queue) return false;
-        jobs_.push_back(std::move(j));
+        auto& q = use_pool_ ? rest_jobs_ : jobs_;
+        if (stopping_ || !ready_ || static_cast<int>(q.size()) >= lim_.rest_queue) return false;
+        q.push_back(std::move(j));
     }
-    cv_.notify_one();
+    (use_pool_ ? rest_cv_ : cv_).notify_one();
     return true;
+}
+
+void renderer::run_rest_worker(int index) {
+    std::unique_ptr<backend> b = make_cpu_backend();
+    log_line("REST worker " + std::to_string(index) + ": backend " + b->name());
+    for (;;) {
+        job j;
+        {
+            std::unique_lock lk(mu_);
+            rest_cv_.wait(lk, [this] { return stopping_ || !rest_jobs_.empty(); });
+            if (rest_jobs_.empty()) return; // stopping, and every queued render is done
+            j = std::move(rest_jobs_.front());
+            rest_jobs_.pop_front();
+        }
+        j(*b);
+    }
 }
 
 std::string renderer::backend_name() const {
@@ -67,6 +87,12 @@ void renderer::run(std::function<void(const std::string&)> on_failure) {
         log_line(std::string("error: no renderer: ") + e.what());
         on_failure(e.what());
         return;
+    }
+    if (backend_name() == "cpu") {
+        std::lock_guard lk(mu_);
+        use_pool_ = true;
+        for (int i = 0; i < std::max(1, lim_.rest_threads); ++i)
+            rest_workers_.emplace_back([this, i] { run_rest_worker(i); });
     }
     ready_ = true;
     log_line("renderer: backend " + backend_name() + " (" + renderer_name() + ")" +

@@ -1,7 +1,9 @@
 // renderer.h: the one render thread. It owns the backend (a GL context is
-// bound to the thread that made it), renders every watched pond at its frame
-// rate and runs REST render jobs in between, one job per round, so a burst
-// of REST requests delays live frames by at most one render each.
+// bound to the thread that made it) and renders every watched pond at its
+// frame rate. REST render jobs run on a pool of CPU backends when the
+// server's backend is the CPU (the same bytes as `pond render --backend cpu`,
+// and a 2048^2 render does not stop the live ponds); with GL they run on the
+// render thread between pond rounds, one job per round.
 #pragma once
 
 #include "core/backend.h"
@@ -15,6 +17,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace pond {
 
@@ -40,6 +43,7 @@ class renderer {
 
   private:
     void run(std::function<void(const std::string&)> on_failure);
+    void run_rest_worker(int index);
 
     const std::string which_;
     const server_limits lim_;
@@ -47,7 +51,11 @@ class renderer {
     std::thread thread_;
     mutable std::mutex mu_;
     std::condition_variable cv_;
-    std::deque<job> jobs_;
+    std::deque<job> jobs_;      // for the render thread (GL)
+    std::deque<job> rest_jobs_; // for the CPU pool
+    std::condition_variable rest_cv_;
+    std::vector<std::thread> rest_workers_;
+    bool use_pool_ = false;
     bool stopping_ = false;
     bool kicked_ = false;
     std::atomic<bool> ready_{false};

@@ -27,6 +27,7 @@ struct server_limits {
     int max_fps = 60;                         // fps a viewer may ask for
     int default_fps = 30;
     int rest_queue = 16;                      // REST renders waiting; more get 503
+    int rest_threads = 1;                     // CPU backend: REST renders beside the live ponds
     int error_burst = 20;                     // this many invalid messages ...
     double error_window_s = 10;               // ... within this window close the connection
     double pond_linger_s = 60;                // a pond without viewers lives this long

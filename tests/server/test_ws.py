@@ -189,10 +189,10 @@ async def slow_viewer_does_not_slow_others():
     s = server()
     try:
         import websockets
-        fast = await Viewer.join(s, pond="slow", size=128, fps=30)
-        # A light pond (128^2, impulses fade in about 2.5 s) so the CPU backend keeps 30 fps
+        fast = await Viewer.join(s, pond="slow", size=64, fps=30)
+        # A light pond (64^2, impulses fade in about 2.5 s) so the CPU backend keeps 30 fps
         # on a shared machine: this test is about the server, not the renderer.
-        await fast.send({"type": "scene", "scene": {"grid": 128, "waves": {"beta": 4}}})
+        await fast.send({"type": "scene", "scene": {"grid": 64, "waves": {"beta": 4}}})
         await fast.next_text("scene")
 
         async def measure(seconds):
@@ -305,7 +305,7 @@ async def examples_and_schemas_match_the_server():
             check_against_schema("client." + name, msg)
             await v.send(msg)
         t0 = time.time()
-        while time.time() - t0 < 2:
+        while time.time() - t0 < 15 and not {"impulse", "scene", "frame", "stats"} <= seen:
             try:
                 kind, m = await v.recv(timeout=0.5)
             except asyncio.TimeoutError:

@@ -77,6 +77,13 @@ export class PondServer {
     throw new Error(`pond serve not ready on ${this.origin} after ${timeoutMs} ms:\n${this.log.slice(-20).join('\n')}`);
   }
 
+  // Throws with the server's last log lines when it is no longer running.
+  assertAlive(what = '') {
+    const p = this.proc;
+    if (!p || p.exitCode !== null || p.signalCode !== null)
+      throw new Error(`pond server is not running${what ? ` (${what})` : ''} (exit ${p?.exitCode}, signal ${p?.signalCode}):\n${this.log.slice(-15).join('\n')}`);
+  }
+
   // SIGKILL: the page sees the connection drop the hard way.
   async kill(signal = 'SIGKILL') {
     const p = this.proc;

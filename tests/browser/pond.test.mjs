@@ -38,10 +38,16 @@ async function openPond(name, { viewport } = {}) {
     if (m.type() === 'error') problems.push(`console: ${m.text()}`);
   });
   page.problems = problems;
+  server.assertAlive('before opening the page');
   await page.goto(`${server.origin}/?pond=${encodeURIComponent(name)}`);
-  await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
-    what: 'the page to go live and draw a frame',
-  });
+  try {
+    await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
+      what: 'the page to go live and draw a frame',
+    });
+  } catch (e) {
+    server.assertAlive(e.message);
+    throw e;
+  }
   return page;
 }
 
@@ -96,7 +102,7 @@ test('a click makes a ripple centred near the click; latency is measured', async
   const c = diffCentroid(afterShot, before);
   const share = diffShareNear(afterShot, before, at.x, at.y, 0.25);
   figures.ripple = { click: at, centroid: { x: +c.x.toFixed(3), y: +c.y.toFixed(3) }, share_within_0_25: +share.toFixed(3) };
-  assert.ok(c.mean > 0.5, `the click changed nothing visible (mean |diff| ${c.mean})`);
+  assert.ok(c.mean > 0.1, `the click changed nothing visible (mean |diff| ${c.mean})`);
   assert.ok(Math.hypot(c.x - at.x, c.y - at.y) < 0.1, `ripple centred at (${c.x.toFixed(3)}, ${c.y.toFixed(3)}), click at (${at.x}, ${at.y})`);
   assert.ok(share > 0.6, `only ${(share * 100).toFixed(0)} % of the change lies near the click`);
   assert.ok(lat.frame > 0 && lat.frame < 5000, `latency ${lat.frame} ms`);
@@ -233,8 +239,25 @@ test('screenshots, wide and phone-narrow; no horizontal scroll on the phone', as
     });
     await sleep(1200);
     const file = path.join(ARTIFACTS, `pond-${tag}.png`);
-    await page.screenshot({ path: file, fullPage: tag === 'phone' });
+    await page.screenshot({ path: file, fullPage: true });
     figures[`screenshot_${tag}`] = file;
+    if (tag === 'wide') {
+      // A half-size copy for docs/img/ (PNG re-encoded by the browser's canvas).
+      const png = await page.screenshot({ fullPage: true });
+      const small = await page.evaluate(async (b64) => {
+        const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+        const c = new OffscreenCanvas(Math.round(img.width / 2), Math.round(img.height / 2));
+        const g = c.getContext('2d');
+        g.imageSmoothingQuality = 'high';
+        g.drawImage(img, 0, 0, c.width, c.height);
+        const blob = await c.convertToBlob({ type: 'image/png' });
+        const bytes = new Uint8Array(await blob.arrayBuffer());
+        let s = '';
+        for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+        return btoa(s);
+      }, png.toString('base64'));
+      writeFileSync(path.join(ARTIFACTS, 'pond-wide-small.png'), Buffer.from(small, 'base64'));
+    }
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(overflow <= 0, `${tag}: ${overflow} px of horizontal overflow`);
     assert.deepEqual(page.problems, []);

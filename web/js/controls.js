@@ -127,6 +127,7 @@ export class Controls {
     if (spec.kind === 'check') input.checked = !!value;
     else if (spec.kind === 'select') {
       if (value === null) value = spec.options[0].value; // light.pattern null: none
+      if (![...input.options].some((o) => o.value === String(value))) input.append(new Option(String(value), String(value)));
       input.value = String(value);
     } else input.value = (spec.kind === 'log' ? logScale : linScale).toSlider(value);
     if (out) out.value = `${fmt(value)}${spec.unit ? ` ${spec.unit}` : ''}`;

@@ -23,18 +23,21 @@ WORKDIR /src
 COPY . .
 RUN cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DPOND_BUILD_TESTS=OFF >/dev/null \
  && ninja -C build/release pond \
- && install -D -s -m 0755 build/release/cli/pond /out/pond
+ && install -D -s -m 0755 build/release/cli/pond /out/pond \
+ && mkdir -p /out/web && if [ -d web ]; then cp -a web/. /out/web/; fi
 
 FROM ${BASE_IMAGE} AS runtime
 COPY deploy/install-deps.sh /usr/local/sbin/pond-install-deps
 RUN pond-install-deps runtime \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin /var/log/apt /var/log/dpkg.log \
- && useradd --system --user-group --uid 10001 --home-dir /nonexistent --no-create-home \
+ && groupadd --system --gid 10001 pond \
+ && useradd --system --uid 10001 --gid 10001 --home-dir /nonexistent --no-create-home \
       --shell /usr/sbin/nologin pond
 COPY deploy/image/10_nvidia.json /usr/share/glvnd/egl_vendor.d/10_nvidia.json
 COPY deploy/image/healthcheck.sh /usr/local/bin/pond-healthcheck
-COPY web /opt/pond/web
+# web/ through the build stage: a checkout without web files still builds.
+COPY --from=build /out/web /opt/pond/web
 COPY --from=build /out/pond /usr/local/bin/pond
 # Fail the build here, not at start-up, when a shared library is missing.
 RUN ! ldd /usr/local/bin/pond | grep 'not found'

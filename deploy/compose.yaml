@@ -1,5 +1,5 @@
 # deploy/compose.yaml: Pond on one machine.
-#   docker compose -f deploy/compose.yaml up -d --build            CPU (llvmpipe), :8080
+#   docker compose -f deploy/compose.yaml up -d --build            CPU backend, :8080
 #   docker compose -f deploy/compose.yaml --profile gpu up -d pond-gpu   NVIDIA GPU, :8081
 # The GPU service needs the NVIDIA container toolkit. Both run as the image's
 # non-root user on a read-only root with a tmpfs /tmp, as in deploy/k8s/.
@@ -29,7 +29,8 @@ services:
   pond:
     <<: *pond
     environment:
-      POND_BACKEND: ${POND_BACKEND:-auto}
+      # cpu: without a GPU, `auto` would pick GL on llvmpipe, far slower (docs/deploy.md)
+      POND_BACKEND: ${POND_BACKEND:-cpu}
     ports:
       - "${POND_PORT:-8080}:8080"
 

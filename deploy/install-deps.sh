@@ -18,10 +18,10 @@ runtime=(
 build=(
   build-essential cmake ninja-build pkg-config git
   libboost-dev libboost-system-dev nlohmann-json3-dev
-  libpng-dev libegl-dev libgles-dev libgl-dev catch2
+  libpng-dev libegl-dev libgles-dev libgl-dev libopengl-dev catch2
 )
 test=(
-  python3 python3-numpy python3-websockets python3-jsonschema curl chromium
+  python3 python3-numpy python3-websockets python3-jsonschema python3-matplotlib curl chromium
 )
 deploy=(
   podman runc debootstrap nginx-light python3 python3-websockets python3-yaml curl

@@ -32,6 +32,7 @@ cleanup() {
     if ((rc != 0)); then
       echo "--- container log (last 40 lines) ---" >&2
       podman logs --tail 40 "$name" >&2 2>&1 || true
+      [[ -s "$work/podman.log" ]] && { echo "--- podman ---" >&2; tail -20 "$work/podman.log" >&2; }
     fi
     podman rm -f -t 0 "$name" >/dev/null 2>&1 || true
   fi
@@ -87,7 +88,9 @@ fi
 size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
 size_mb=$(awk -v b="$size_bytes" 'BEGIN { printf "%.0f", b / 1e6 }')
 
-# --- run, as CONTAINERS.md says, plus the k8s pod's restrictions
+# --- run, as CONTAINERS.md says, plus the k8s pod's restrictions. podman's own
+# complaints (no systemd here to time the health check) go to podman.log,
+# shown on failure.
 port=${POND_TEST_PORT:-$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}
 base_url="http://127.0.0.1:$port"
 t0=$(now)
@@ -95,7 +98,7 @@ podman run -d --name "$name" --runtime runc --cgroup-manager cgroupfs \
   --ulimit nofile=1024:1024 --ulimit nproc=1024:1024 --network host \
   --read-only --tmpfs /tmp:rw,size=64m,mode=1777 --cap-drop ALL --security-opt no-new-privileges \
   -e "POND_PORT=$port" \
-  "$image" serve --listen "127.0.0.1:$port" --web /opt/pond/web >/dev/null
+  "$image" serve --listen "127.0.0.1:$port" --web /opt/pond/web >/dev/null 2>>"$work/podman.log"
 
 ready=""
 for _ in $(seq 1 300); do
@@ -124,7 +127,7 @@ ws_line=$("$py" "$root/tests/deploy/ws_frame.py" --frames 1 --timeout 30 \
 say "WebSocket frame: $ws_line"
 
 # --- the image's HEALTHCHECK, run once by hand (no systemd timer here)
-if podman healthcheck run "$name" >/dev/null 2>&1; then
+if podman healthcheck run "$name" >>"$work/podman.log" 2>&1; then
   health=healthy
 else
   fail "HEALTHCHECK (podman healthcheck run) reports unhealthy"
@@ -132,7 +135,7 @@ fi
 
 # --- SIGTERM: clean exit, fast
 t0=$(now)
-podman stop -t 10 "$name" >/dev/null
+podman stop -t 10 "$name" >/dev/null 2>>"$work/podman.log"
 stop_s=$(since "$t0")
 exit_code=$(podman inspect --format '{{.State.ExitCode}}' "$name")
 ((exit_code == 0)) || fail "exit code $exit_code after SIGTERM (stopped in $stop_s s)"

@@ -10,7 +10,7 @@ viewer got at least --fps-ok frames per second. Ends with the largest case
 that held, ponds x viewers.
 
   capacity.py --url ws://127.0.0.1:8080 --pid PID [--seconds 10] [--fps 30] \\
-              1x1 1x8 2x4 4x4 ...
+              [--scene '{"grid": 128}'] 1x1 1x8 2x4 4x4 ...
 """
 import argparse
 import asyncio
@@ -43,8 +43,8 @@ def rss_mib(pid):
 async def run_case(args, ponds, viewers, tag):
     # The first viewer of each pond keeps it moving with an impulse a second.
     base = dict(frames=1, seconds=args.seconds, hold=0.0, timeout=20.0, fps=args.fps, size=args.size)
-    poking = types.SimpleNamespace(**base, impulse_every=args.impulse_every)
-    watching = types.SimpleNamespace(**base, impulse_every=0.0)
+    poking = types.SimpleNamespace(**base, impulse_every=args.impulse_every, scene=args.scene)
+    watching = types.SimpleNamespace(**base, impulse_every=0.0, scene="")
     jobs = [ws_frame.viewer(f"{args.url}/ws?pond=cap-{tag}-{p}", poking if v == 0 else watching)
             for p in range(ponds) for v in range(viewers)]
     c0, t0 = cpu_seconds(args.pid), time.monotonic()
@@ -66,6 +66,7 @@ async def main():
     p.add_argument("--size", type=int, default=0, help="view size asked for (server default otherwise)")
     p.add_argument("--impulse-every", type=float, default=0.5,
                    help="seconds between impulses into each pond (0: leave ponds still)")
+    p.add_argument("--scene", default="", help='scene patch the first viewer of each pond sends, e.g. \'{"grid": 128}\'')
     p.add_argument("cases", nargs="+", help="PONDSxVIEWERS, e.g. 4x8")
     args = p.parse_args()
     print(f"{'ponds x viewers':>16} {'fps min':>8} {'fps med':>8} {'cpu cores':>9} {'rss MiB':>8} "

@@ -16,6 +16,7 @@ null), and "meta" the first frame's metadata. Exits 1 naming the failure.
 --hold S     keep every viewer open S seconds after reading, before closing
              (so a test can ask the servers who is connected)
 --fps F, --size S   the view asked for in the hello (server defaults otherwise)
+--scene JSON send {"type": "scene", "scene": JSON} after the hello (e.g. '{"grid": 128}')
 --impulse-every S   send an impulse at a random point every S seconds, so a
              pond keeps moving (a still pond sends one frame and waits)
 All viewers connect at once; the same URL may be given several times.
@@ -73,6 +74,8 @@ async def viewer(url, args):
         if args.size:
             hello["size"] = args.size
         await ws.send(json.dumps(hello))
+        if getattr(args, "scene", None):
+            await ws.send(json.dumps({"type": "scene", "scene": json.loads(args.scene)}))
         poker = None
         if getattr(args, "impulse_every", 0):
             poker = asyncio.ensure_future(poke(ws, args.impulse_every))
@@ -119,6 +122,7 @@ async def main():
     p.add_argument("--fps", type=int, default=0)
     p.add_argument("--size", type=int, default=0)
     p.add_argument("--impulse-every", type=float, default=0.0)
+    p.add_argument("--scene", default="")
     args = p.parse_args()
     results = await asyncio.gather(*(viewer(u, args) for u in args.urls), return_exceptions=True)
     failed = 0

@@ -47,8 +47,10 @@ spec:
           imagePullPolicy: IfNotPresent
           args: ["serve", "--listen", "0.0.0.0:8080", "--web", "/opt/pond/web"]
           env:
+            # CPU nodes: the CPU backend. `auto` would pick GL on Mesa's llvmpipe,
+            # 25x slower here (pond bench, splat at grid 256: 43 ms vs 1082 ms).
             - name: POND_BACKEND
-              value: auto
+              value: cpu
             # llvmpipe starts one thread per node CPU unless told: match the limit.
             - name: LP_NUM_THREADS
               valueFrom:

@@ -1,4 +1,4 @@
-# deploy/k8s/base: Pond on CPU nodes (Mesa llvmpipe or the CPU backend).
+# deploy/k8s/base: Pond on CPU nodes (the CPU backend).
 #   kubectl apply -k deploy/k8s/base        (the GPU variant: deploy/k8s/gpu)
 # Set the image pushed by your registry here or with `kustomize edit set image`.
 apiVersion: kustomize.config.k8s.io/v1beta1

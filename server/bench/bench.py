@@ -25,10 +25,18 @@ def pct(xs, p):
     return xs[min(len(xs) - 1, int(round(p / 100 * (len(xs) - 1))))]
 
 
+BETA = 1.0  # waves.beta of the live ponds: 1 is the model's default (impulses live 10.6 s)
+
+
+async def setup(v, grid):
+    await v.send({"type": "scene", "scene": {"grid": grid, "waves": {"beta": BETA}}})
+    await v.next_text("scene")
+
+
 async def latency(s, n, grid):
     """Click-to-first-frame: send impulse, wait for the first frame whose impulses hold its id."""
     v = await Viewer.join(s, pond="lat", size=grid, fps=30)
-    await v.send({"type": "scene", "scene": {"grid": grid}})
+    await v.send({"type": "scene", "scene": {"grid": grid, "waves": {"beta": BETA}}})
     await v.next_text("scene")
     await v.next_frame()
     out = []
@@ -45,6 +53,7 @@ async def latency(s, n, grid):
 
 async def fps60(s, seconds, size):
     v = await Viewer.join(s, pond="fps60", size=size, fps=60)
+    await setup(v, size)
     await v.next_frame()
     n, t0, last, render = 0, time.time(), 0, []
     while time.time() - t0 < seconds:
@@ -61,6 +70,7 @@ async def fps60(s, seconds, size):
 
 async def many(s, count, seconds, size):
     viewers = [await Viewer.join(s, pond="many", size=size, fps=30) for _ in range(count)]
+    await setup(viewers[0], size)
     counts = [0] * count
     stop = time.time() + seconds
 
@@ -125,10 +135,13 @@ def main():
     p.add_argument("--viewers", type=int, default=32)
     p.add_argument("--seconds", type=int, default=60)
     p.add_argument("--clicks", type=int, default=200)
+    p.add_argument("--beta", type=float, default=1.0, help="waves.beta of the live ponds (model default 1)")
     a = p.parse_args()
+    global BETA
+    BETA = a.beta
     only = a.only.split(",")
     s = Server(a.server, "--backend", a.backend)
-    print(f"server {a.server} backend {a.backend}; machine load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"server {a.server} backend {a.backend}, waves.beta {BETA}; machine load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     try:
         if "latency" in only:
             lat = asyncio.run(latency(s, a.clicks, 256))

@@ -107,7 +107,8 @@ double reference_pairs(const scene& s) {
 
 struct result_row {
     std::string scene, backend, method, note;
-    int grid = 0, kernel = 7, runs = 0;
+    int grid = 0, kernel = 7, subsample = 1, runs = 0;
+    double vs_paper = -1; // paper8 only: relative RMS against paper (the seed's 26% measure)
     double median_ms = 0;
     errors err;
     bool has_error = false;
@@ -228,15 +229,18 @@ int accuracy_command(const args& a) {
             rr.median_ms = ref_ms, rr.runs = ref_runs, rr.has_error = true, rr.note = ref_note;
             rows.push_back(rr);
 
-            auto measure = [&](const std::string& bname, backend& b, method m, int kernel) {
+            std::map<std::string, field> paper_frames; // per backend, K = default
+            auto measure = [&](const std::string& bname, backend& b, method m, int kernel, int subsample) {
                 result_row r;
                 r.scene = ns.name, r.backend = bname, r.method = std::string(to_string(m)), r.grid = n;
                 r.kernel = kernel;
+                r.subsample = subsample;
                 scene s = base;
                 s.meth = m;
                 s.kernel = kernel;
                 render_request q;
                 q.s = s;
+                q.splat_subsample = subsample;
                 if (m == method::exact && reference_pairs(s) > 4 * max_pairs) {
                     r.note = "skipped: too many pairs";
                     rows.push_back(r);
@@ -247,22 +251,29 @@ int accuracy_command(const args& a) {
                     r.median_ms = time_it(b, q, f, r.runs);
                     r.err = compare(f.e, ref);
                     r.has_error = true;
+                    if (m == method::paper && kernel == base.kernel) paper_frames[bname] = f.e;
+                    if (m == method::paper8 && paper_frames.count(bname))
+                        r.vs_paper = compare(f.e, paper_frames[bname]).rel_rms;
                 } catch (const std::exception& e) {
                     r.note = e.what();
                 }
-                std::fprintf(stderr, "  %-8s %4d: %-4s %-7s K=%-2d %9.2f ms  rms %.3g  contrast %.3g%s%s\n",
-                             ns.name.c_str(), n, bname.c_str(), r.method.c_str(), kernel, r.median_ms, r.err.rel_rms,
+                std::fprintf(stderr, "  %-8s %4d: %-4s %-7s K=%-2d sub=%d %9.2f ms  rms %.3g  contrast %.3g%s%s\n",
+                             ns.name.c_str(), n, bname.c_str(), r.method.c_str(), kernel, subsample, r.median_ms, r.err.rel_rms,
                              r.err.contrast_rms, r.note.empty() ? "" : "  ", r.note.c_str());
                 rows.push_back(r);
             };
             for (auto& [bname, b] : backends)
                 for (method m : methods) {
                     if (m == method::reference) continue;
-                    measure(bname, *b, m, base.kernel);
-                    // The kernel sweep (paper, paper8): on the default pond at 256.
-                    if ((m == method::paper) && ns.name == "default" && n == 256)
+                    measure(bname, *b, m, base.kernel, 1);
+                    // The sweeps, on the default pond at 256: the paper's kernel size, the
+                    // splat's rays per cell (CPU).
+                    if (ns.name != "default" || n != 256) continue;
+                    if (m == method::paper)
                         for (int k : kernels)
-                            if (k != base.kernel) measure(bname, *b, m, k);
+                            if (k != base.kernel) measure(bname, *b, m, k, 1);
+                    if (m == method::splat && bname == "cpu")
+                        for (int sub : {2, 4}) measure(bname, *b, m, base.kernel, sub);
                 }
         }
     }
@@ -271,30 +282,37 @@ int accuracy_command(const args& a) {
     std::string csv = opt("--csv", "");
     if (!csv.empty()) {
         std::ofstream out(csv);
-        out << "scene,grid,backend,method,kernel,median_ms,fps,runs,rel_rms,contrast_rms,peak_err,energy_err,note\n";
+        out << "scene,grid,backend,method,kernel,subsample,median_ms,fps,runs,rel_rms,contrast_rms,peak_err,energy_err,"
+               "paper8_vs_paper,note\n";
         for (const result_row& r : rows) {
             out << r.scene << ',' << r.grid << ',' << r.backend << ',' << r.method << ',' << r.kernel << ','
-                << r.median_ms << ',' << (r.median_ms > 0 ? 1000 / r.median_ms : 0) << ',' << r.runs << ',';
+                << r.subsample << ',' << r.median_ms << ',' << (r.median_ms > 0 ? 1000 / r.median_ms : 0) << ',' << r.runs << ',';
             if (r.has_error) out << r.err.rel_rms << ',' << r.err.contrast_rms << ',' << r.err.peak << ',' << r.err.energy;
             else out << ",,,";
+            out << ',';
+            if (r.vs_paper >= 0) out << r.vs_paper;
             out << ',' << r.note << '\n';
         }
         if (!out) throw std::runtime_error("cannot write " + csv);
     }
     // Markdown
     std::ostringstream md;
-    md << "| scene | grid | backend | method | K | median ms | frames/s | rel. RMS | contrast RMS | peak | energy |\n"
-       << "|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "| scene | grid | backend | method | variant | median ms | frames/s | rel. RMS | contrast RMS | peak | energy "
+          "| paper8 vs paper |\n"
+       << "|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const result_row& r : rows) {
-        char buf[512];
+        char buf[512], variant[48] = "", vs[32] = "";
+        if (r.method == "paper" || r.method == "paper8") std::snprintf(variant, sizeof variant, "K=%d", r.kernel);
+        if (r.subsample > 1) std::snprintf(variant, sizeof variant, "%d rays/cell", r.subsample * r.subsample);
+        if (r.vs_paper >= 0) std::snprintf(vs, sizeof vs, "%.1f%%", 100 * r.vs_paper);
         if (r.has_error)
-            std::snprintf(buf, sizeof buf, "| %s | %d | %s | %s | %d | %.2f | %.1f | %.2e | %.2e | %.2e | %+.2e |\n",
-                          r.scene.c_str(), r.grid, r.backend.c_str(), r.method.c_str(), r.kernel, r.median_ms,
+            std::snprintf(buf, sizeof buf, "| %s | %d | %s | %s | %s | %.2f | %.1f | %.2e | %.2e | %.2e | %+.2e | %s |\n",
+                          r.scene.c_str(), r.grid, r.backend.c_str(), r.method.c_str(), variant, r.median_ms,
                           r.median_ms > 0 ? 1000 / r.median_ms : 0, r.err.rel_rms, r.err.contrast_rms, r.err.peak,
-                          r.err.energy);
+                          r.err.energy, vs);
         else
-            std::snprintf(buf, sizeof buf, "| %s | %d | %s | %s | %d | | | %s | | | |\n", r.scene.c_str(), r.grid,
-                          r.backend.c_str(), r.method.c_str(), r.kernel, r.note.c_str());
+            std::snprintf(buf, sizeof buf, "| %s | %d | %s | %s | %s | | | %s | | | | |\n", r.scene.c_str(), r.grid,
+                          r.backend.c_str(), r.method.c_str(), variant, r.note.c_str());
         md << buf;
     }
     std::printf("%s", md.str().c_str());

@@ -33,6 +33,7 @@ struct render_request {
     scene s;
     const field* heightfield = nullptr; // replaces the wave model; its size sets grid
     const field* pattern = nullptr;     // Ls from a file (CLI); else s.light.pattern
+    int splat_subsample = 1;            // CPU splat: rays per cell side (an accuracy sweep)
 };
 
 class backend {

@@ -68,7 +68,7 @@ class cpu_backend final : public backend {
 
         std::string key;
         if (f.plan.flat && !rq.pattern) {
-            key = flat_key(s);
+            key = flat_key(s) + "|subsample=" + std::to_string(rq.splat_subsample);
             if (cache_ && cache_key_ == key) {
                 frame out = *cache_;
                 out.plan = f.plan;
@@ -128,7 +128,7 @@ class cpu_backend final : public backend {
         case method::splat: {
             {
                 pass_timer t(f.times, "splat.deposit");
-                f.e = splat_deposit(in);
+                f.e = splat_deposit(in, rq.splat_subsample);
             }
             if (f.plan.has("splat.blur")) {
                 pass_timer t(f.times, "splat.blur");

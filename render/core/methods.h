@@ -55,7 +55,10 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& w);
 field run_exact(const method_inputs& in, const exact_window& w, const field* flux = nullptr);
 
 // --- splat ---------------------------------------------------------------
-field splat_deposit(const method_inputs& in); // E before the blur
+// E before the blur. `subsample` > 1 sends subsample^2 rays per cell, from
+// sub-cell points with h, F and Lt interpolated bilinearly between cell
+// centres (the accuracy sweep of docs/accuracy.md; the plan's splat uses 1).
+field splat_deposit(const method_inputs& in, int subsample = 1);
 double splat_blur_sigma(const method_inputs& in); // m; 0 when scattering is off
 // Separable truncated Gaussian (radius ceil(4 sigma), clipped to the pond),
 // light blurred past a wall is lost.

@@ -13,12 +13,45 @@ double splat_blur_sigma(const method_inputs& in) {
     return in.lobe.scattering ? in.lobe.sigma_floor : 0.0;
 }
 
-field splat_deposit(const method_inputs& in) {
+namespace {
+
+// Adds one ray's flux at its landing point, bilinearly (light off the floor is lost).
+inline void deposit(field& out, float lx, float ly, float f, float inv_delta) {
+    const int n = out.n;
+    // Continuous floor index; sample k sits at (k + 1/2) delta.
+    float fx = lx * inv_delta - 0.5f, fy = ly * inv_delta - 0.5f;
+    if (!(fx > -1.0f && fx < n && fy > -1.0f && fy < n)) return;
+    int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+    float wx = fx - ix, wy = fy - iy;
+    const float w[4] = {(1 - wx) * (1 - wy), wx * (1 - wy), (1 - wx) * wy, wx * wy};
+    const int di[4] = {0, 1, 0, 1}, dj[4] = {0, 0, 1, 1};
+    for (int k = 0; k < 4; ++k) {
+        int qi = ix + di[k], qj = iy + dj[k];
+        if (qi < 0 || qi >= n || qj < 0 || qj >= n) continue;
+        out.at(qi, qj) += f * w[k];
+    }
+}
+
+// Bilinear sample of a cell-centred field at continuous cell coordinates.
+inline float sample(const field& a, float u, float v) {
+    const int n = a.n;
+    u = std::clamp(u, 0.0f, static_cast<float>(n - 1));
+    v = std::clamp(v, 0.0f, static_cast<float>(n - 1));
+    int i = std::min(static_cast<int>(u), n - 2 < 0 ? 0 : n - 2), j = std::min(static_cast<int>(v), n - 2 < 0 ? 0 : n - 2);
+    if (n == 1) return a.at(0, 0);
+    float fu = u - i, fv = v - j;
+    return (1 - fv) * ((1 - fu) * a.at(i, j) + fu * a.at(i + 1, j)) + fv * ((1 - fu) * a.at(i, j + 1) + fu * a.at(i + 1, j + 1));
+}
+
+} // namespace
+
+field splat_deposit(const method_inputs& in, int subsample) {
     const scene& s = in.s;
     const int n = s.grid;
     const float delta = static_cast<float>(in.delta), inv_delta = 1.0f / delta;
     const float D = static_cast<float>(s.depth), half_cell = 0.5f * delta;
     const float eps = in.absorption ? static_cast<float>(s.extinction) : 0.0f;
+    const int sub = std::max(1, subsample);
     const int chunks = std::min(n, worker_count());
     std::vector<field> acc(static_cast<std::size_t>(chunks));
     parallel_for(chunks, [&](int c0, int c1) {
@@ -29,26 +62,32 @@ field splat_deposit(const method_inputs& in) {
             int j_end = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
             for (int j = j_begin; j < j_end; ++j)
                 for (int i = 0; i < n; ++i) {
-                    float f = in.st.flux.at(i, j);
-                    if (f <= 0) continue;
-                    float column = std::max(D + in.h.at(i, j), half_cell);
-                    float t = column / -in.st.ltz.at(i, j);
-                    float lx = (i + 0.5f) * delta + t * in.st.ltx.at(i, j);
-                    float ly = (j + 0.5f) * delta + t * in.st.lty.at(i, j);
-                    if (eps > 0) f *= std::exp(-eps * t);
-                    // Continuous floor index; sample k sits at (k + 1/2) delta.
-                    float fx = lx * inv_delta - 0.5f, fy = ly * inv_delta - 0.5f;
-                    if (!(fx > -1.0f && fx < n && fy > -1.0f && fy < n)) continue; // lost
-                    int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
-                    float wx = fx - ix, wy = fy - iy;
-                    // E = deposit / delta^2 with deposit = F delta^2: the areas cancel.
-                    const float w[4] = {(1 - wx) * (1 - wy), wx * (1 - wy), (1 - wx) * wy, wx * wy};
-                    const int di[4] = {0, 1, 0, 1}, dj[4] = {0, 0, 1, 1};
-                    for (int k = 0; k < 4; ++k) {
-                        int qi = ix + di[k], qj = iy + dj[k];
-                        if (qi < 0 || qi >= n || qj < 0 || qj >= n) continue;
-                        out.at(qi, qj) += f * w[k];
+                    if (sub == 1) {
+                        float f = in.st.flux.at(i, j);
+                        if (f <= 0) continue;
+                        float column = std::max(D + in.h.at(i, j), half_cell);
+                        float t = column / -in.st.ltz.at(i, j);
+                        if (eps > 0) f *= std::exp(-eps * t);
+                        // E = deposit / delta^2 with deposit = F delta^2: the areas cancel.
+                        deposit(out, (i + 0.5f) * delta + t * in.st.ltx.at(i, j),
+                                (j + 0.5f) * delta + t * in.st.lty.at(i, j), f, inv_delta);
+                        continue;
                     }
+                    for (int b = 0; b < sub; ++b)
+                        for (int a = 0; a < sub; ++a) {
+                            // Sub-cell point in cell coordinates (cell centres at integers).
+                            float u = i - 0.5f + (a + 0.5f) / sub, v = j - 0.5f + (b + 0.5f) / sub;
+                            float f = sample(in.st.flux, u, v) / static_cast<float>(sub * sub);
+                            if (f <= 0) continue;
+                            float lx = sample(in.st.ltx, u, v), ly = sample(in.st.lty, u, v), lz = sample(in.st.ltz, u, v);
+                            float len = std::sqrt(lx * lx + ly * ly + lz * lz);
+                            if (!(lz < 0) || !(len > 0)) continue;
+                            lx /= len, ly /= len, lz /= len;
+                            float column = std::max(D + sample(in.h, u, v), half_cell);
+                            float t = column / -lz;
+                            if (eps > 0) f *= std::exp(-eps * t);
+                            deposit(out, (u + 0.5f) * delta + t * lx, (v + 0.5f) * delta + t * ly, f, inv_delta);
+                        }
                 }
         }
     });

@@ -237,27 +237,12 @@ test('screenshots, wide and phone-narrow; no horizontal scroll on the phone', as
       window.pond.impulse(0.68, 0.42);
       window.pond.impulse(0.45, 0.72);
     });
-    await sleep(1200);
+    const d0 = await drawn(page);
+    await waitFor(page, (d) => window.pond.frames.drawn >= d + 5, d0, { what: 'five frames of moving water' });
+    await sleep(300);
     const file = path.join(ARTIFACTS, `pond-${tag}.png`);
     await page.screenshot({ path: file, fullPage: true });
     figures[`screenshot_${tag}`] = file;
-    if (tag === 'wide') {
-      // A half-size copy for docs/img/ (PNG re-encoded by the browser's canvas).
-      const png = await page.screenshot({ fullPage: true });
-      const small = await page.evaluate(async (b64) => {
-        const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
-        const c = new OffscreenCanvas(Math.round(img.width / 2), Math.round(img.height / 2));
-        const g = c.getContext('2d');
-        g.imageSmoothingQuality = 'high';
-        g.drawImage(img, 0, 0, c.width, c.height);
-        const blob = await c.convertToBlob({ type: 'image/png' });
-        const bytes = new Uint8Array(await blob.arrayBuffer());
-        let s = '';
-        for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
-        return btoa(s);
-      }, png.toString('base64'));
-      writeFileSync(path.join(ARTIFACTS, 'pond-wide-small.png'), Buffer.from(small, 'base64'));
-    }
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
     assert.ok(overflow <= 0, `${tag}: ${overflow} px of horizontal overflow`);
     assert.deepEqual(page.problems, []);

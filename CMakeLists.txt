@@ -25,10 +25,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
 
 add_subdirectory(render)
-add_subdirectory(cli)
 if(POND_BUILD_SERVER)
-  add_subdirectory(server)
+  add_subdirectory(server)  # before cli/: `pond serve` links it when the target exists
 endif()
+add_subdirectory(cli)
 
 if(POND_BUILD_TESTS)
   enable_testing()

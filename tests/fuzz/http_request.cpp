@@ -1,0 +1,222 @@
+// http_request.cpp: fuzz target for the HTTP request path. The bytes go
+// through Beast's request_parser with the server's limits (http_session.cpp
+// do_read: 1 MiB body, 16 KiB headers), then through what the router does
+// with a parsed request, without a socket:
+//   - the target split at '?', the query parser, percent_decode;
+//   - /api/v1/render: a POST body (JSON, format, view, heightfield through
+//     parse_heightfield / base64_decode / decode_npy, then parse_scene) or a
+//     GET query (aliases, set_scene_value, parse_scene);
+//   - /api/v1/ponds/NAME[/impulses]: the name's percent_decode, a POST body
+//     through parse_impulse_fields;
+//   - anything else: the static file path guard (no "..", no hidden files).
+// http_session::handle is a member that answers on its socket, and
+// parse_query / the static path guard live in an anonymous namespace of
+// http_session.cpp, so those two are COPIES below (kept line for line; see
+// docs/reliability.md for the refactor that would let this call the router).
+// Invariants: only the exceptions the server catches are thrown; a static
+// path that passes the guard stays inside the web root unless it starts
+// with "//" (then only serve_static's prefix compare stops it); percent_decode and
+// base64_decode invert their encoders.
+#include "fuzz_check.h"
+
+#include "core/scene.h"
+#include "protocol.h"
+
+#include <boost/beast/core/error.hpp>
+#include <boost/beast/http.hpp>
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace http = boost::beast::http;
+
+namespace {
+
+// --- copied from server/http_session.cpp (anonymous namespace) -------------
+struct query_param {
+    std::string key, value;
+};
+
+bool parse_query(std::string_view q, std::vector<query_param>& out) {
+    while (!q.empty()) {
+        auto amp = q.find('&');
+        std::string_view item = q.substr(0, amp);
+        q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
+        if (item.empty()) continue;
+        auto eq = item.find('=');
+        query_param p;
+        if (!pond::percent_decode(item.substr(0, eq), p.key, true)) return false;
+        if (eq != std::string_view::npos && !pond::percent_decode(item.substr(eq + 1), p.value, true)) return false;
+        out.push_back(std::move(p));
+    }
+    return true;
+}
+
+// serve_static's guard: true when the decoded path may be looked up.
+bool static_path_ok(const std::string& raw_path, std::string& path) {
+    if (!pond::percent_decode(raw_path, path, false) || path.empty() || path[0] != '/' ||
+        path.find('\0') != std::string::npos || path.find('\\') != std::string::npos)
+        return false;
+    for (std::size_t i = 0; i < path.size();) {
+        auto j = path.find('/', i);
+        std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
+        if (seg == ".." || (!seg.empty() && seg[0] == '.' && seg != ".")) return false;
+        if (j == std::string::npos) break;
+        i = j + 1;
+    }
+    return true;
+}
+// ---------------------------------------------------------------------------
+
+std::string percent_encode(std::string_view s) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string o;
+    for (unsigned char c : s) o += '%', o += hex[c >> 4], o += hex[c & 15];
+    return o;
+}
+
+std::string base64_encode(std::string_view s) {
+    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string o;
+    std::size_t i = 0;
+    for (; i + 2 < s.size(); i += 3) {
+        unsigned v = (unsigned char)s[i] << 16 | (unsigned char)s[i + 1] << 8 | (unsigned char)s[i + 2];
+        o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += t[v & 63];
+    }
+    if (s.size() - i == 1) {
+        unsigned v = (unsigned char)s[i] << 16;
+        o += t[v >> 18], o += t[(v >> 12) & 63], o += "==";
+    } else if (s.size() - i == 2) {
+        unsigned v = (unsigned char)s[i] << 16 | (unsigned char)s[i + 1] << 8;
+        o += t[v >> 18], o += t[(v >> 12) & 63], o += t[(v >> 6) & 63], o += '=';
+    }
+    return o;
+}
+
+void scene_of(const nlohmann::json& j) {
+    try {
+        pond::scene s = pond::parse_scene(j, pond::parse_options{}); // as rest_render
+        FUZZ_CHECK(s.light.pattern == "none" || s.light.pattern == "spot" || s.light.pattern == "leaves");
+    } catch (const pond::scene_error&) {
+    }
+}
+
+void render_post(const std::string& body) {
+    nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) return;
+    for (const char* k : {"format", "view"}) {
+        if (!j.contains(k)) continue;
+        if (!j[k].is_string()) return;
+        std::string v = j[k].get<std::string>();
+        pond::format f;
+        pond::view w;
+        (void)(k[0] == 'f' ? pond::parse_format(v, f) : pond::parse_view(v, w));
+        j.erase(k);
+    }
+    if (j.contains("heightfield")) {
+        try {
+            pond::field hf = pond::parse_heightfield(j["heightfield"], 2048); // server_limits::rest_max_grid
+            FUZZ_CHECK(hf.n >= 1 && hf.n <= 2048 && hf.size() == static_cast<std::size_t>(hf.n) * hf.n);
+        } catch (const pond::proto_error&) {
+            return;
+        }
+        j.erase("heightfield");
+    }
+    scene_of(j);
+}
+
+void render_get(const std::vector<query_param>& query) {
+    static const std::pair<const char*, const char*> aliases[] = {
+        {"elevation", "light.elevation"}, {"azimuth", "light.azimuth"},
+        {"irradiance", "light.irradiance"}, {"pattern", "light.pattern"},
+        {"scattering", "water.scattering"}, {"extinction", "water.extinction"},
+        {"ior", "water.ior"}};
+    nlohmann::json j = nlohmann::json::object();
+    for (auto& p : query) {
+        if (p.key == "token" || p.key == "format" || p.key == "view") continue;
+        std::string key = p.key;
+        for (auto& [a, full] : aliases)
+            if (key == a) key = full;
+        try {
+            pond::set_scene_value(j, key + "=" + p.value);
+        } catch (const std::exception&) { // the router catches scene_error and std::exception
+            return;
+        }
+    }
+    scene_of(j);
+}
+
+} // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    http::request_parser<http::string_body> parser;
+    parser.body_limit(1u << 20);
+    parser.header_limit(16 * 1024);
+    parser.eager(true);
+    boost::beast::error_code ec;
+    std::size_t at = 0;
+    while (at < size && !parser.is_done()) {
+        std::size_t n = parser.put(boost::asio::const_buffer(data + at, size - at), ec);
+        if (ec) return 0; // need_more at the end of the input, or a refused request
+        if (n == 0) break;
+        at += n;
+    }
+    if (!parser.is_done()) return 0;
+    auto req = parser.release();
+
+    std::string_view target(req.target().data(), req.target().size());
+    auto qm = target.find('?');
+    std::string raw_path(target.substr(0, qm));
+    std::string_view raw_query = qm == std::string_view::npos ? std::string_view{} : target.substr(qm + 1);
+
+    // percent_decode inverts an encoder (every byte escaped).
+    std::string back;
+    FUZZ_CHECK(pond::percent_decode(percent_encode(raw_path), back, false) && back == raw_path);
+    // base64_decode inverts an encoder (the body as the bytes of a .npy).
+    FUZZ_CHECK(pond::base64_decode(base64_encode(req.body())) == req.body());
+
+    std::vector<query_param> query;
+    if (!parse_query(raw_query, query)) return 0;
+
+    if (raw_path == "/api/v1/render") {
+        if (req.method() == http::verb::post) render_post(req.body());
+        else render_get(query);
+        return 0;
+    }
+    if (raw_path.starts_with("/api/v1/ponds/")) {
+        std::string rest = raw_path.substr(14);
+        if (rest.ends_with("/impulses")) {
+            rest.resize(rest.size() - 9);
+            nlohmann::json j = nlohmann::json::parse(req.body(), nullptr, false);
+            if (!j.is_discarded() && j.is_object()) {
+                try {
+                    auto r = pond::parse_impulse_fields(j);
+                    FUZZ_CHECK(r.x >= 0 && r.x <= 1 && r.y >= 0 && r.y <= 1);
+                } catch (const pond::proto_error&) {
+                }
+            }
+        }
+        std::string name;
+        (void)pond::percent_decode(rest, name, false);
+        return 0;
+    }
+    if (raw_path.starts_with("/api/") || raw_path == "/ws") return 0;
+
+    std::string path;
+    if (!static_path_ok(raw_path, path)) return 0;
+    // What passes the guard resolves inside the web root (lexically; the
+    // server then also canonicalises and compares the prefix).
+    namespace fs = std::filesystem;
+    const fs::path root = "/srv/web";
+    std::string full = (root / path.substr(1)).lexically_normal().string();
+    if (full != "/srv/web" && !full.starts_with("/srv/web/")) {
+        // The one way out: "//x" makes path.substr(1) absolute, and
+        // fs::path's operator/ then drops the root. serve_static refuses it
+        // only by its prefix compare after weakly_canonical; nothing else
+        // may get here.
+        FUZZ_CHECK(path.starts_with("//"));
+    }
+    return 0;
+}

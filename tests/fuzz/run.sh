@@ -20,6 +20,10 @@ all=(ws_message scene npy png16_roundtrip npy_roundtrip http_request)
 targets=("$@")
 [[ ${#targets[@]} -eq 0 ]] && targets=("${all[@]}")
 build=build/fuzz
+if ! command -v clang++-14 >/dev/null || ! compgen -G '/usr/lib/llvm-14/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a' >/dev/null; then
+  echo "run.sh: needs clang++-14 and libFuzzer (apt-get install clang-14 libclang-rt-14-dev)" >&2
+  exit 2
+fi
 
 # Until tests/CMakeLists.txt adds the folder itself, a project include does.
 hook=()

@@ -17,7 +17,7 @@ namespace http = beast::http;
 namespace {
 
 constexpr std::size_t text_queue_limit = 256; // broadcasts and replies waiting; oldest dropped past this
-constexpr std::uint64_t ack_window = 2;       // frames in flight past the last ack, in ack mode
+constexpr std::size_t ack_window = 2;         // frames written and not yet acked, in ack mode
 constexpr auto hello_deadline = std::chrono::seconds(10);
 
 bool quiet(const beast::error_code& ec) {
@@ -142,7 +142,7 @@ void websocket_session::handle(std::string_view text) {
                                       std::to_string(last_written_frame_),
                                   "frame");
             ack_mode_ = true;
-            acked_frame_ = std::max(acked_frame_, m.frame);
+            while (!unacked_.empty() && unacked_.front() <= m.frame) unacked_.pop_front();
             return do_write();
         case client_type::pause:
         case client_type::resume:
@@ -258,11 +258,15 @@ void websocket_session::do_write() {
     if (!texts_.empty()) {
         in_flight_ = std::move(texts_.front());
         texts_.pop_front();
-    } else if (frame_slot_ && (!ack_mode_ || last_written_frame_ < acked_frame_ + ack_window)) {
+    } else if (frame_slot_ && (!ack_mode_ || unacked_.size() < ack_window)) {
         in_flight_ = std::move(frame_slot_);
         frame_slot_.reset();
         slot_full_ = false;
         in_flight_frame_ = slot_frame_;
+        // Counted when the write starts: the client may ack it before on_write runs.
+        last_written_frame_ = in_flight_frame_;
+        unacked_.push_back(in_flight_frame_);
+        if (unacked_.size() > 64) unacked_.pop_front(); // before the first ack: keep it bounded
         frame = true;
     } else {
         return;
@@ -283,7 +287,6 @@ void websocket_session::on_write(bool was_frame, beast::error_code ec, std::size
     if (was_frame) {
         ++frames_sent_;
         server_metrics().frames_sent++;
-        last_written_frame_ = in_flight_frame_;
     }
     do_write();
 }

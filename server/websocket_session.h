@@ -72,8 +72,9 @@ class websocket_session : public session_base,
     std::uint64_t slot_frame_ = 0;
     shared_msg in_flight_;
     std::uint64_t in_flight_frame_ = 0;
-    std::uint64_t last_written_frame_ = 0, acked_frame_ = 0;
+    std::uint64_t last_written_frame_ = 0;
     bool ack_mode_ = false;
+    std::deque<std::uint64_t> unacked_; // frames written and not yet acked (ack mode)
 
     token_bucket impulses_;
     std::deque<std::chrono::steady_clock::time_point> errors_;

@@ -25,6 +25,7 @@ def pct(xs, p):
     return xs[min(len(xs) - 1, int(round(p / 100 * (len(xs) - 1))))]
 
 
+GAP = 0.0  # seconds between clicks; 0: 0.15 to 0.35 s at random
 BETA = 1.0  # waves.beta of the live ponds: 1 is the model's default (impulses live 10.6 s)
 
 
@@ -46,7 +47,7 @@ async def latency(s, n, grid):
         imp = await v.next_text("impulse")
         await v.next_frame(pred=lambda m: imp["id"] in m["impulses"])
         out.append((time.perf_counter() - t0) * 1000)
-        await asyncio.sleep(random.uniform(0.15, 0.35))  # a person clicking a few times a second
+        await asyncio.sleep(GAP if GAP else random.uniform(0.15, 0.35))  # a person clicking a few times a second
     await v.close()
     return out
 
@@ -135,10 +136,11 @@ def main():
     p.add_argument("--viewers", type=int, default=32)
     p.add_argument("--seconds", type=int, default=60)
     p.add_argument("--clicks", type=int, default=200)
+    p.add_argument("--gap", type=float, default=0.0, help="seconds between clicks (default 0.15-0.35 at random)")
     p.add_argument("--beta", type=float, default=1.0, help="waves.beta of the live ponds (model default 1)")
     a = p.parse_args()
-    global BETA
-    BETA = a.beta
+    global BETA, GAP
+    BETA, GAP = a.beta, a.gap
     only = a.only.split(",")
     s = Server(a.server, "--backend", a.backend)
     print(f"server {a.server} backend {a.backend}, waves.beta {BETA}; machine load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")

@@ -273,6 +273,32 @@ def rest_render_matches_pond_render():
         assert s.stop()[0] == 0
 
 
+async def ack_flow_control_holds_frames():
+    s = server()
+    try:
+        v = await Viewer.join(s, pond="ack", size=64, fps=60)
+        await v.send({"type": "scene", "scene": {"grid": 64}})
+        meta, _ = await v.next_frame()
+        await v.send({"type": "ack", "frame": meta["frame"]})  # ack mode from now on
+        await v.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        got = []
+        t0 = time.time()
+        while time.time() - t0 < 1.5:
+            try:
+                kind, m = await v.recv(timeout=0.2)
+            except asyncio.TimeoutError:
+                continue
+            if kind == "frame":
+                got.append(m[0]["frame"])
+        print(f"frames without an ack: {got}")
+        assert 1 <= len(got) <= 2, got
+        await v.send({"type": "ack", "frame": got[-1]})
+        more = await v.next_frame(timeout=5)
+        assert more[0]["frame"] > got[-1]
+    finally:
+        assert s.stop()[0] == 0
+
+
 PROTO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "proto")
 
 

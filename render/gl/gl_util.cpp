@@ -170,11 +170,11 @@ void buffer::ensure(std::size_t bytes) {
     check_gl("buffer allocation");
 }
 
-void buffer::upload(const void* data, std::size_t bytes) {
+void buffer::upload(const void* data, std::size_t bytes, GLenum target) {
     ensure(bytes == 0 ? 16 : bytes);
     if (bytes == 0) return;
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, id_);
-    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, static_cast<GLsizeiptr>(bytes), data);
+    glBindBuffer(target, id_);
+    glBufferSubData(target, 0, static_cast<GLsizeiptr>(bytes), data);
 }
 
 void buffer::read(void* out, std::size_t bytes) const {

@@ -92,7 +92,7 @@ class buffer {
     buffer(const buffer&) = delete;
     buffer& operator=(const buffer&) = delete;
     void ensure(std::size_t bytes); // grows only; contents undefined after growth
-    void upload(const void* data, std::size_t bytes);
+    void upload(const void* data, std::size_t bytes, GLenum target = GL_SHADER_STORAGE_BUFFER);
     void reset();
     GLuint id() const { return id_; }
     std::size_t bytes() const { return bytes_; }

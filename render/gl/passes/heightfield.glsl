@@ -1,37 +1,45 @@
 // heightfield.glsl: h(x, y) of MODEL.md section 2, the sum over every live
 // wave source (impulses and their wall images; gain and phase from the host).
-// Distances and the phase are evaluated in double and reduced to [-pi, pi]
-// before the float sin, so a float GPU matches the CPU's double sum.
-layout(local_size_x = 8, local_size_y = 8) in;
+// The wavefront test in double, as d^2 <= front^2 (a cell centre within a
+// float ulp of a wavefront would otherwise fall on the other side of the step
+// there); the rest in float: the phase omega tau mod 2 pi comes reduced from
+// the host, so the largest argument is K times the pond's diagonal.
+// The sources come in a uniform block (llvmpipe reads a uniform array in a
+// loop far faster than an SSBO); more than fit are summed chunk by chunk
+// (ACCUMULATE adds to what the previous chunk stored).
+layout(local_size_x = 64, local_size_y = 1) in;
 
+#ifdef ACCUMULATE
+layout(r32f, binding = 0) uniform image2D h_out;
+#else
 layout(r32f, binding = 0) uniform writeonly image2D h_out;
-// Six doubles per source: x, y, front, gain, phase, unused.
-layout(std430, binding = 0) readonly buffer sources_buf { double sources[]; };
+#endif
+// Two dvec4 per source: (x, y, front, gain), (phase, front^2, -, -).
+layout(std140, binding = 0) uniform sources_block { dvec4 sources[2 * 512]; };
 
 uniform int n;
 uniform double delta;
 uniform int count;
-uniform double alpha;
-uniform double wavenumber;
-
-const double two_pi = 6.28318530717958647692LF;
+uniform float alpha;
+uniform float wavenumber; // K in float: the argument K d is float anyway
 
 void main() {
     ivec2 p = ivec2(gl_GlobalInvocationID.xy);
     if (p.x >= n || p.y >= n) return;
     dvec2 x = (dvec2(p) + 0.5LF) * delta;
-    double h = 0.0LF;
+    float h = 0.0;
     for (int s = 0; s < count; ++s) {
-        int b = 6 * s;
-        dvec2 r = x - dvec2(sources[b], sources[b + 1]);
-        double d = sqrt(dot(r, r));
-        double front = sources[b + 2];
-        if (d <= front) {
-            double arg = wavenumber * d - sources[b + 4];
-            arg -= two_pi * floor(arg / two_pi + 0.5LF);
-            h += sources[b + 3] *
-                 double(exp(float(-alpha * (front - d))) * sin(float(arg)));
+        dvec4 a = sources[2 * s];
+        dvec2 r = x - a.xy;
+        double d2 = dot(r, r);
+        dvec2 b = sources[2 * s + 1].xy;
+        if (d2 <= b.y) {
+            float d = sqrt(float(d2));
+            h += float(a.w) * exp(-alpha * (float(a.z) - d)) * sin(wavenumber * d - float(b.x));
         }
     }
-    imageStore(h_out, p, vec4(float(h)));
+#ifdef ACCUMULATE
+    h += imageLoad(h_out, p).x;
+#endif
+    imageStore(h_out, p, vec4(h));
 }

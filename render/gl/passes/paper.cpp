@@ -18,6 +18,7 @@ void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_ker
     r.taps.upload(taps.data(), taps.size() * sizeof(float));
     std::vector<std::string> defines{"CONVOLVE"};
     if (t8) defines.push_back("PAPER8");
+    if (k.k <= 15) defines.push_back("KSIZE " + std::to_string(k.k));
     const program& prog = r.programs.get("paper", defines);
     prog.use();
     prog.set("n", n);
@@ -26,7 +27,7 @@ void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_ker
     if (t8) {
         const float fb = static_cast<float>(t8->f_bound);
         const float eb = static_cast<float>(t8->e_bound);
-        prog.set("scale", static_cast<float>(in.s.light.irradiance) * fb / eb);
+        prog.set("scale", static_cast<float>(in.s.light.irradiance) * fb);
         prog.set("e_bound", eb);
     }
     terms.bind_sampler(2);

@@ -2,11 +2,11 @@
 // a #define:
 //   TERMS     f_j = F Lt_j (Lt.e)^(n-1) per cell into an RGBA32F image
 //   CONVOLVE  E = max(0, sum_j f_j (*) g_j): the three K x K convolutions in
-//             one pass, taps from make_paper_kernel(); with PAPER8 the f_j
-//             come from paper8's RGBA8 field (adjusted, 0.5 + 0.5 f) and E
-//             is stored in 8 bits as E / e_bound.
+//             one pass, taps from make_paper_kernel(); with PAPER8 (the f_j
+//             are paper8's decoded 8-bit values) E is stored in 8 bits as
+//             E / e_bound.
 // Same arithmetic, same order as render/core/paper.cpp (and paper8.cpp).
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = 64, local_size_y = 1) in;
 
 uniform int n;
 
@@ -44,7 +44,7 @@ layout(std430, binding = 1) readonly buffer taps_buf { float taps[]; };
 uniform int k;
 uniform ivec2 offset;
 #ifdef PAPER8
-uniform float scale; // E0 f_bound / e_bound
+uniform float scale; // E0 f_bound, in float as paper8.cpp multiplies
 uniform float e_bound;
 // paper8's tables; from 1024 on, k / 255 as the CPU rounds it (see paper8.glsl).
 layout(std430, binding = 2) readonly buffer tables_buf { float tables[]; };
@@ -54,29 +54,35 @@ float q8(float u) {
 }
 #endif
 
+// KSIZE (a compile-time K, for K <= 15) unrolls the loops: the tap reads then
+// have constant addresses, which llvmpipe loads once for all lanes; a runtime
+// K loops (and reads every tap per lane), slower.
+#ifdef KSIZE
+const int kk = KSIZE;
+#else
+#define kk k
+#endif
+
 void main() {
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
     if (q.x >= n || q.y >= n) return;
-    int half_k = k / 2;
+    const int half_k = kk / 2;
     float acc = 0.0;
     for (int dv = -half_k; dv <= half_k; ++dv) {
         int j = q.y - offset.y - dv;
-        if (j < 0 || j >= n) continue;
+        bool jin = j >= 0 && j < n;
         for (int du = -half_k; du <= half_k; ++du) {
             int i = q.x - offset.x - du;
-            if (i < 0 || i >= n) continue;
-            int t = 3 * ((dv + half_k) * k + (du + half_k));
-            vec3 f = texelFetch(terms_tex, ivec2(i, j), 0).xyz;
-#ifdef PAPER8
-            f = (vec3(tables[1024 + int(f.x * 255.0 + 0.5)], tables[1024 + int(f.y * 255.0 + 0.5)],
-                      tables[1024 + int(f.z * 255.0 + 0.5)]) - 0.5) * 2.0;
-#endif
-            acc += f.x * taps[t] + f.y * taps[t + 1] + f.z * taps[t + 2];
+            int t = 3 * ((dv + half_k) * kk + (du + half_k));
+            vec3 f = (jin && i >= 0 && i < n) ? texelFetch(terms_tex, ivec2(i, j), 0).xyz : vec3(0.0);
+            precise float tap = f.x * taps[t] + f.y * taps[t + 1] + f.z * taps[t + 2];
+            acc += tap;
         }
     }
     acc = max(acc, 0.0);
 #ifdef PAPER8
-    acc = q8(acc * scale) * e_bound;
+    precise float v = acc * scale / e_bound;
+    acc = q8(v) * e_bound;
 #endif
     e[q.y * n + q.x] = acc;
 }

@@ -33,9 +33,8 @@ struct gl_resources {
     texture h;        // R32F, the surface
     texture pattern;  // R32F, Ls
     texture surface;  // RGBA32F: Lt, F
-    texture terms;    // RGBA32F: paper's f_x, f_y, f_z
-    texture h8;       // R8: paper8's stored h
-    texture terms8;   // RGBA8: paper8's adjusted f_x, f_y, f_z
+    texture terms;    // RGBA32F: paper's f_x, f_y, f_z (paper8's decoded 8-bit ones)
+    texture h8;       // R32F: paper8's stored h (decoded 8-bit levels)
     buffer sources;   // wave sources, two vec4 each
     buffer e;         // float[n*n]: E, row-major like field
     buffer scratch;   // float[n*n]: the deposit before the blur, the blur's middle
@@ -63,10 +62,10 @@ void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_wi
 void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w);
 // Paper: the per-cell terms, then three K x K convolutions in one pass into r.e.
 void run_paper(gl_resources& r, const frame_inputs& in);
-// The convolution alone, of `terms` (RGBA32F, or paper8's RGBA8 when t8).
+// The convolution alone, of `terms` (RGBA32F); t8: paper8's 8-bit E store.
 void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_kernel& k,
                         const texture& terms, const paper8_tables* t8);
-// Paper8: the 8-bit fields (h into r.h8, passes 1-5 into r.terms8), then the
+// Paper8: the 8-bit fields (h into r.h8, passes 1-5 into r.terms), then the
 // convolution into an 8-bit E; one pass of the plan, "paper8".
 void run_paper8(gl_resources& r, const frame_inputs& in, const paper8_tables& t);
 // Tone map r.e (or `e` when given) into packed RGB8 in r.rgb.

@@ -13,6 +13,7 @@
 // parse_query / the static path guard live in an anonymous namespace of
 // http_session.cpp, so those two are COPIES below (kept line for line; see
 // docs/reliability.md for the refactor that would let this call the router).
+// Every refusal is serialised with rest_error_json, as send_error does.
 // Invariants: only the exceptions the server catches are thrown; a static
 // path that passes the guard stays inside the web root unless it starts
 // with "//" (then only serve_static's prefix compare stops it); percent_decode and
@@ -95,35 +96,50 @@ std::string base64_encode(std::string_view s) {
     return o;
 }
 
+// What send_error does with a message: the router answers every refusal so.
+void refuse(const std::string& code, const std::string& message, const std::string& field) {
+    (void)pond::rest_error_json(code, message, field);
+}
+
+// The router's checks of format and view (http_session.cpp, /api/v1/render).
+void format_and_view(const std::string& format_s, const std::string& view_s) {
+    pond::format f;
+    if (!pond::parse_format(format_s.empty() ? "png" : format_s, f))
+        refuse("bad_request", "format: must be png, png16 or npy, got '" + format_s.substr(0, 40) + "'", "format");
+    pond::view v;
+    if (!pond::parse_view(view_s, v))
+        refuse("bad_request", "view: must be caustics or height, got '" + view_s.substr(0, 40) + "'", "view");
+}
+
 void scene_of(const nlohmann::json& j) {
     try {
         pond::scene s = pond::parse_scene(j, pond::parse_options{}); // as rest_render
         FUZZ_CHECK(s.light.pattern == "none" || s.light.pattern == "spot" || s.light.pattern == "leaves");
-    } catch (const pond::scene_error&) {
+    } catch (const pond::scene_error& e) {
+        refuse("bad_request", e.what(), e.path());
     }
 }
 
 void render_post(const std::string& body) {
     nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
     if (j.is_discarded() || !j.is_object()) return;
+    std::string format_s, view_s = "caustics";
     for (const char* k : {"format", "view"}) {
         if (!j.contains(k)) continue;
         if (!j[k].is_string()) return;
-        std::string v = j[k].get<std::string>();
-        pond::format f;
-        pond::view w;
-        (void)(k[0] == 'f' ? pond::parse_format(v, f) : pond::parse_view(v, w));
+        (k[0] == 'f' ? format_s : view_s) = j[k].get<std::string>();
         j.erase(k);
     }
     if (j.contains("heightfield")) {
         try {
             pond::field hf = pond::parse_heightfield(j["heightfield"], 2048); // server_limits::rest_max_grid
             FUZZ_CHECK(hf.n >= 1 && hf.n <= 2048 && hf.size() == static_cast<std::size_t>(hf.n) * hf.n);
-        } catch (const pond::proto_error&) {
-            return;
+        } catch (const pond::proto_error& e) {
+            return refuse(e.code(), e.what(), e.field());
         }
         j.erase("heightfield");
     }
+    format_and_view(format_s, view_s);
     scene_of(j);
 }
 
@@ -134,17 +150,25 @@ void render_get(const std::vector<query_param>& query) {
         {"scattering", "water.scattering"}, {"extinction", "water.extinction"},
         {"ior", "water.ior"}};
     nlohmann::json j = nlohmann::json::object();
+    std::string format_s, view_s = "caustics";
     for (auto& p : query) {
-        if (p.key == "token" || p.key == "format" || p.key == "view") continue;
+        if (p.key == "token") continue;
+        if (p.key == "format" || p.key == "view") {
+            (p.key == "format" ? format_s : view_s) = p.value;
+            continue;
+        }
         std::string key = p.key;
         for (auto& [a, full] : aliases)
             if (key == a) key = full;
         try {
             pond::set_scene_value(j, key + "=" + p.value);
-        } catch (const std::exception&) { // the router catches scene_error and std::exception
-            return;
+        } catch (const pond::scene_error& e) {
+            return refuse("bad_request", p.key + ": " + e.reason(), p.key);
+        } catch (const std::exception& e) { // the router catches scene_error and std::exception
+            return refuse("bad_request", p.key + ": " + e.what(), p.key);
         }
     }
+    format_and_view(format_s, view_s);
     scene_of(j);
 }
 
@@ -194,7 +218,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 try {
                     auto r = pond::parse_impulse_fields(j);
                     FUZZ_CHECK(r.x >= 0 && r.x <= 1 && r.y >= 0 && r.y <= 1);
-                } catch (const pond::proto_error&) {
+                } catch (const pond::proto_error& e) {
+                    refuse(e.code(), e.what(), e.field());
                 }
             }
         }

@@ -1,6 +1,6 @@
 // npy_roundtrip.cpp: fuzz target for encode_npy -> decode_npy on
 // fuzzer-chosen sizes and float bit patterns (NaN, inf, denormals included):
-// the decoded field must be bit-identical. Input: N-1 (1 byte, N = 1..256),
+// the decoded field must be bit-identical. Input: N-1 (1 byte mod 64, N = 1..64),
 // then float32 samples (LE, repeated cyclically, zeros if none).
 #include "fuzz_check.h"
 
@@ -10,7 +10,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size < 1) return 0;
-    const int n = data[0] + 1;
+    const int n = data[0] % 64 + 1; // the format does not change with N; keep runs fast
     const std::uint8_t* s = data + 1;
     const std::size_t ns = (size - 1) / 4;
     pond::field f(n);

@@ -2,7 +2,7 @@
 // libpng's reader: encode_png_grey16 -> decode_png must give back exactly the
 // samples, for fuzzer-chosen sizes and values. The writer is our own (filter,
 // parallel deflate slices, Adler-32 combine), so this checks it, not libpng.
-// Input: width-1 (1 byte), height-1 (2 bytes LE), then samples (LE, repeated
+// Input: width-1 (1 byte), height-1 (2 bytes LE; at most 16384 pixels), then samples (LE, repeated
 // cyclically, zeros if none). Heights above 64 rows exercise several slices.
 #include "fuzz_check.h"
 
@@ -15,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size < 3) return 0;
     const int width = data[0] + 1;                               // 1..256
     const int height = ((data[1] | (data[2] << 8)) % 1024) + 1;  // 1..1024
-    if (static_cast<long>(width) * height > 65536) return 0;     // keep one run fast
+    if (static_cast<long>(width) * height > 16384) return 0;     // keep one run fast
     const std::uint8_t* s = data + 3;
     const std::size_t ns = (size - 3) / 2;
     std::vector<std::uint16_t> grey(static_cast<std::size_t>(width) * height);

@@ -1,8 +1,9 @@
 // gl_methods_test.cpp: every GL method against its CPU twin (MODEL.md 8.7:
-// relative RMS <= 1e-4 for the float methods), paper8 reported and bounded.
+// relative RMS <= 1e-4 for the float methods; paper8 to a few 8-bit codes).
 #include "gl_util_test.h"
 
 #include <catch2/catch.hpp>
+#include <cstdlib>
 
 using namespace pond;
 using namespace pond::test;
@@ -27,8 +28,8 @@ const variant variants[] = {
      {{"waves", {{"reflection_order", 3}}}, {"time", 2.5}}},
 };
 
-// `slanted_tolerance` apart: see paper8 below.
-void compare(method m, int grid, double tolerance, double slanted_tolerance = -1) {
+// POND_GL_REPORT=1 prints every figure (docs/gl.md).
+void compare(method m, int grid, double tolerance) {
     auto cpu = make_cpu_backend();
     for (const variant& v : variants) {
         scene s = apply_scene_patch(scene{}, v.patch);
@@ -38,10 +39,11 @@ void compare(method m, int grid, double tolerance, double slanted_tolerance = -1
         frame c = render_with(*cpu, s);
         double rms = relative_rms(g.e, c.e);
         INFO(to_string(m) << " at " << grid << "^2, " << v.name << ": relative RMS " << rms);
+        if (std::getenv("POND_GL_REPORT"))
+            WARN(to_string(m) << " at " << grid << "^2, " << v.name << ": relative RMS " << rms);
         CHECK(g.e.n == grid);
         CHECK(all_finite_nonnegative(g.e));
-        bool slanted = std::string(v.name) == "slanted light";
-        CHECK(rms <= (slanted && slanted_tolerance > 0 ? slanted_tolerance : tolerance));
+        CHECK(rms <= tolerance);
         CHECK(relative_rms(g.h, c.h) <= 1e-5);
     }
 }
@@ -60,12 +62,14 @@ TEST_CASE("GL paper matches the CPU paper to 1e-4 relative RMS") {
     compare(method::paper, 256, 1e-4);
 }
 
-// paper8 quantises every field; under slanted light its (Lt.e)^1999 table is
-// 1 for the top level only, so whole regions sit on one 8-bit step and flip
-// with the last ulp. Overhead light agrees to about 1 %; slanted light is
-// reported (about 40 % today, an open issue in docs/gl.md) and bounded.
-TEST_CASE("GL paper8 stays close to the CPU paper8 (8-bit steps differ at ties)") {
-    compare(method::paper8, 128, 2e-2, 0.5);
+// paper8 mirrors render/core/paper8.cpp operation for operation (signed
+// codes with zero on 127, the same tables, the same float roundings), so the
+// 8-bit steps agree (llvmpipe: bit for bit in most variants, <= 7e-5 in the
+// others); a tie that falls the other way moves one code. Bounded at 1e-3
+// relative RMS in every variant, slanted light included.
+TEST_CASE("GL paper8 matches the CPU paper8 to a few 8-bit codes") {
+    compare(method::paper8, 128, 1e-3);
+    compare(method::paper8, 256, 1e-3);
 }
 
 TEST_CASE("GL methods take a given heightfield like the CPU") {
@@ -82,11 +86,10 @@ TEST_CASE("GL methods take a given heightfield like the CPU") {
         frame c = render_with(*cpu, s, &h);
         double rms = relative_rms(g.e, c.e);
         INFO(to_string(m) << ": relative RMS " << rms);
+        if (std::getenv("POND_GL_REPORT"))
+            WARN("given heightfield, " << to_string(m) << ": relative RMS " << rms);
         if (m == method::paper8) {
-            // Open issue (docs/gl.md): paper8 on a given heightfield is ~70 % off
-            // the CPU today; reported, bounded only by the energy's order.
-            WARN("paper8 on a given heightfield, GL vs CPU relative RMS " << rms);
-            CHECK(rms <= 1.0);
+            CHECK(rms <= 1e-3); // as above
         } else {
             CHECK(rms <= 1e-4);
         }

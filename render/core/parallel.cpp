@@ -2,6 +2,8 @@
 #include "parallel.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <sched.h>
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -11,10 +13,22 @@
 namespace pond {
 namespace {
 
+// Threads to use: POND_THREADS if set, else the CPUs this process may run on
+// (sched_getaffinity, which a container's cpuset narrows), at least one.
+unsigned thread_budget() {
+    if (const char* env = std::getenv("POND_THREADS")) {
+        long v = std::strtol(env, nullptr, 10);
+        if (v >= 1 && v <= 256) return static_cast<unsigned>(v);
+    }
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+    return std::max(1u, std::thread::hardware_concurrency());
+}
+
 class pool {
   public:
     pool() {
-        unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+        unsigned hw = thread_budget();
         for (unsigned k = 1; k < hw; ++k) workers_.emplace_back([this] { loop(); });
     }
     ~pool() {

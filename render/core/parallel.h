@@ -1,6 +1,7 @@
 // parallel.h: one dispatch point for CPU parallelism. parallel_for splits
 // [0, n) into contiguous chunks over a persistent pool of worker threads (one
-// per core); the caller's thread takes a chunk too.
+// per CPU this process may use, or POND_THREADS); the caller's thread takes a
+// chunk too.
 #pragma once
 
 #include <functional>

@@ -43,6 +43,7 @@ std::string flat_key(const scene& s) {
     scene k = s;
     k.time = 0;
     k.impulses.clear();
+    k.camera = {}; // the scene view's camera changes no caustic
     return to_json(k).dump();
 }
 

@@ -59,12 +59,24 @@ std::string type_name(const json& v) {
     return "object";
 }
 
+// A value quoted in an error message. Arrays and objects are named, not
+// dumped (a deeply nested one would recurse once a level); strings are cut on
+// a UTF-8 character boundary, and bytes that are not UTF-8 become U+FFFD
+// (the strict dump() throws type_error 316 on them).
 std::string shown(const json& v) {
     if (v.is_number_float() && !std::isfinite(v.get<double>()))
         return std::isnan(v.get<double>()) ? "NaN" : (v.get<double>() > 0 ? "Infinity" : "-Infinity");
-    std::string s = v.dump();
-    if (s.size() > 40) s = s.substr(0, 37) + "...";
-    return s;
+    if (v.is_array()) return v.empty() ? "an empty array" : "an array of " + std::to_string(v.size());
+    if (v.is_object()) return v.empty() ? "an empty object" : "an object of " + std::to_string(v.size()) + " fields";
+    auto clip = [](const std::string& s, std::size_t max) {
+        if (s.size() <= max) return s;
+        std::size_t n = max - 3;
+        while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+        return s.substr(0, n) + "...";
+    };
+    if (v.is_string())
+        return json(clip(v.get_ref<const std::string&>(), 38)).dump(-1, ' ', false, json::error_handler_t::replace);
+    return clip(v.dump(-1, ' ', false, json::error_handler_t::replace), 40);
 }
 
 std::string join(const std::string& prefix, const std::string& key) {
@@ -176,6 +188,18 @@ void apply_effects(effects_desc& e, const json& j, const std::string& p) {
     }
 }
 
+void apply_camera(camera_desc& c, const json& j, const std::string& p) {
+    for (auto& [k, v] : object(j, p).items()) {
+        std::string path = join(p, k);
+        if (k == "yaw") c.yaw = number(v, path, {-360, 360});
+        else if (k == "pitch") c.pitch = number(v, path, {2, 90});
+        else if (k == "distance") c.distance = number(v, path, {0.3, 20});
+        else if (k == "fov") c.fov = number(v, path, {5, 120});
+        else if (k == "cutaway") c.cutaway = boolean(v, path);
+        else unknown(path);
+    }
+}
+
 std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
     if (!v.is_array()) throw scene_error(path, "must be an array, got " + type_name(v));
     if (v.size() > scene_limits::max_impulses)
@@ -244,6 +268,7 @@ void apply(scene& s, const json& j, const parse_options& opt) {
         } else if (k == "effects") apply_effects(s.effects, v, k);
         else if (k == "waves") apply_waves(s.waves, v, k);
         else if (k == "impulses") s.impulses = parse_impulses(v, k);
+        else if (k == "camera") apply_camera(s.camera, v, k);
         else unknown(k);
     }
 }
@@ -312,6 +337,7 @@ json to_json(const scene& s) {
           {"speed", s.waves.speed},
           {"reflection_order", s.waves.reflection_order}}},
         {"impulses", imp},
+        {"camera", to_json(s.camera)},
     };
     // A scene that asked for an accuracy keeps asking for it; the frame's plan
     // says which method that chose.
@@ -320,6 +346,17 @@ json to_json(const scene& s) {
         out["accuracy"] = std::string(to_string(s.accuracy));
     }
     return out;
+}
+
+camera_desc parse_camera(const json& j, const camera_desc& base, const std::string& prefix) {
+    camera_desc c = base;
+    apply_camera(c, j, prefix);
+    return c;
+}
+
+json to_json(const camera_desc& c) {
+    return {{"yaw", c.yaw}, {"pitch", c.pitch}, {"distance", c.distance}, {"fov", c.fov},
+            {"cutaway", c.cutaway}};
 }
 
 void set_scene_value(json& j, std::string_view assignment) {

@@ -72,6 +72,16 @@ struct effects_desc {
     bool light_pattern = true;
 };
 
+// The camera of the `scene` view (render/core/view.h): an orbit about the
+// pond's centre. It changes no caustic: only how the pool is looked at.
+struct camera_desc {
+    double yaw = -60.0;    // degrees: the camera's azimuth about the centre, from +x toward +y
+    double pitch = 35.0;   // degrees above the water plane, [2, 90]; 90 looks straight down
+    double distance = 1.8; // from the pond's centre, in pond widths W
+    double fov = 45.0;     // vertical field of view, degrees
+    bool cutaway = false;  // the seed's Fig. 2: near walls and deck removed, the water's side shown
+};
+
 // The pebbles a scene gets when it names no impulses: the "default pond".
 std::vector<impulse> default_impulses();
 
@@ -91,6 +101,7 @@ struct scene {
     effects_desc effects;
     waves_desc waves;
     std::vector<impulse> impulses = default_impulses();
+    camera_desc camera;
 };
 
 // Limits of the validator (also published in proto/scene.schema.json).
@@ -116,6 +127,11 @@ scene apply_scene_patch(const scene& base, const nlohmann::json& patch,
 // Re-checks cross-field rules (impulses inside the pond, ...) on a built scene.
 void validate_scene(const scene& s, const parse_options& opt = {});
 nlohmann::json to_json(const scene& s);
+// The camera alone: parse a (partial) camera object on top of `base`; errors
+// name the path under `prefix` ("camera.pitch").
+camera_desc parse_camera(const nlohmann::json& j, const camera_desc& base = {},
+                         const std::string& prefix = "camera");
+nlohmann::json to_json(const camera_desc& c);
 
 // Sets one value by dotted path from text, as the CLI's --set does
 // (`water.scattering=300`, `effects.fresnel=false`, `method=exact`).

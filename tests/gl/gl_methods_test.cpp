@@ -62,6 +62,43 @@ TEST_CASE("GL paper matches the CPU paper to 1e-4 relative RMS") {
     compare(method::paper, 256, 1e-4);
 }
 
+// The blur and the convolution each have a compiled-in path (several outputs
+// per invocation from one shared window: splat's blur radius <= 64, paper's
+// K <= 15) and a loop for the rest; every path against the CPU, at the sizes
+// where each is taken (1024^2 default pond: blur radius 28; 512^2 broad lobe:
+// radius 69, the loop; K = 3, 15 (compiled) and 17 (the loop)), edges where
+// a window runs past the grid included.
+TEST_CASE("GL splat's blur and paper's convolution match the CPU on every path") {
+    auto cpu = make_cpu_backend();
+    struct one_case {
+        method m;
+        int grid;
+        nlohmann::json patch;
+        const char* name;
+    };
+    const one_case cases[] = {
+        {method::splat, 1024, nlohmann::json::object(), "splat 1024^2, blur radius 28"},
+        {method::splat, 512, {{"water", {{"scattering", 40.0}}}}, "splat 512^2, broad lobe, blur radius 69"},
+        {method::splat, 100, {{"water", {{"scattering", 40.0}}}}, "splat 100^2 (not a multiple of 16)"},
+        {method::paper, 128, {{"kernel", 3}}, "paper 128^2, K = 3"},
+        {method::paper, 100, {{"kernel", 15}, {"light", {{"elevation", 50.0}}}}, "paper 100^2, K = 15, slanted"},
+        {method::paper, 128, {{"kernel", 17}}, "paper 128^2, K = 17 (the loop)"},
+        {method::paper8, 100, {{"kernel", 9}}, "paper8 100^2, K = 9"},
+    };
+    for (const one_case& c : cases) {
+        scene s = apply_scene_patch(scene{}, c.patch);
+        s.grid = c.grid;
+        s.meth = c.m;
+        frame g = render_with(shared_gl(), s);
+        frame r = render_with(*cpu, s);
+        double rms = relative_rms(g.e, r.e);
+        INFO(c.name << ": relative RMS " << rms);
+        if (std::getenv("POND_GL_REPORT")) WARN(c.name << ": relative RMS " << rms);
+        CHECK(all_finite_nonnegative(g.e));
+        CHECK(rms <= (c.m == method::paper8 ? 1e-3 : 1e-4));
+    }
+}
+
 // paper8 mirrors render/core/paper8.cpp operation for operation (signed
 // codes with zero on 127, the same tables, the same float roundings), so the
 // 8-bit steps agree (llvmpipe: bit for bit in most variants, <= 7e-5 in the

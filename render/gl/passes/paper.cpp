@@ -34,7 +34,8 @@ void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_ker
     r.e.ensure(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) * sizeof(float));
     r.e.bind(GL_SHADER_STORAGE_BUFFER, 0);
     r.taps.bind(GL_SHADER_STORAGE_BUFFER, 1);
-    prog.dispatch(n, n);
+    constexpr int out = 8; // OUT of paper.glsl: floor points per invocation with KSIZE
+    prog.dispatch(k.k <= 15 ? (n + out - 1) / out : n, n);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 

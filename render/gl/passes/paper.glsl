@@ -54,36 +54,75 @@ float q8(float u) {
 }
 #endif
 
-// KSIZE (a compile-time K, for K <= 15) unrolls the loops: the tap reads then
-// have constant addresses, which llvmpipe loads once for all lanes; a runtime
-// K loops (and reads every tap per lane), slower.
-#ifdef KSIZE
-const int kk = KSIZE;
+#ifdef PAPER8
+float store_e(float acc) {
+    precise float v = acc * scale / e_bound;
+    return q8(v) * e_bound;
+}
 #else
-#define kk k
+float store_e(float acc) { return acc; }
 #endif
 
+#ifdef KSIZE
+// KSIZE (a compile-time K, for K <= 15): each invocation computes OUT
+// neighbouring floor points of one row. Per kernel row it reads the
+// KSIZE + OUT - 1 terms they share once into registers (the loops unroll) and
+// the taps at constant addresses (llvmpipe loads those once for all lanes):
+// (KSIZE + OUT - 1) / OUT texel fetches per tap row and floor point instead of
+// KSIZE. Outside the grid the terms are 0, adding exactly nothing; every
+// floor point sums in the CPU's order (dv, then du).
+#define OUT 8
+#define SPAN (KSIZE + OUT - 1)
+void main() {
+    const int half_k = KSIZE / 2;
+    int x0 = int(gl_GlobalInvocationID.x) * OUT, y = int(gl_GlobalInvocationID.y);
+    if (x0 >= n || y >= n) return;
+    float acc[OUT];
+    for (int m = 0; m < OUT; ++m) acc[m] = 0.0;
+    const int ibase = x0 - offset.x - half_k;
+    for (int dv = -half_k; dv <= half_k; ++dv) {
+        int j = y - offset.y - dv;
+        bool jin = j >= 0 && j < n;
+        int jc = clamp(j, 0, n - 1);
+        vec3 w[SPAN];
+        for (int t = 0; t < SPAN; ++t) {
+            int i = ibase + t;
+            int ic = clamp(i, 0, n - 1);
+            vec3 f = texelFetch(terms_tex, ivec2(ic, jc), 0).xyz;
+            w[t] = (jin && i == ic) ? f : vec3(0.0);
+        }
+        for (int du = -half_k; du <= half_k; ++du) {
+            int t = 3 * ((dv + half_k) * KSIZE + (du + half_k));
+            float gx = taps[t], gy = taps[t + 1], gz = taps[t + 2];
+            for (int m = 0; m < OUT; ++m) {
+                vec3 f = w[m - du + half_k];
+                precise float tap = f.x * gx + f.y * gy + f.z * gz;
+                acc[m] += tap;
+            }
+        }
+    }
+    for (int m = 0; m < OUT; ++m)
+        if (x0 + m < n) e[y * n + x0 + m] = store_e(max(acc[m], 0.0));
+}
+#else
+// A runtime K: one floor point per invocation, the taps read per lane.
 void main() {
     ivec2 q = ivec2(gl_GlobalInvocationID.xy);
     if (q.x >= n || q.y >= n) return;
-    const int half_k = kk / 2;
+    const int half_k = k / 2;
     float acc = 0.0;
     for (int dv = -half_k; dv <= half_k; ++dv) {
         int j = q.y - offset.y - dv;
         bool jin = j >= 0 && j < n;
         for (int du = -half_k; du <= half_k; ++du) {
             int i = q.x - offset.x - du;
-            int t = 3 * ((dv + half_k) * kk + (du + half_k));
+            int t = 3 * ((dv + half_k) * k + (du + half_k));
             vec3 f = (jin && i >= 0 && i < n) ? texelFetch(terms_tex, ivec2(i, j), 0).xyz : vec3(0.0);
             precise float tap = f.x * taps[t] + f.y * taps[t + 1] + f.z * taps[t + 2];
             acc += tap;
         }
     }
-    acc = max(acc, 0.0);
-#ifdef PAPER8
-    precise float v = acc * scale / e_bound;
-    acc = q8(v) * e_bound;
-#endif
-    e[q.y * n + q.x] = acc;
+    e[q.y * n + q.x] = store_e(max(acc, 0.0));
 }
+#endif
 #endif

@@ -5,7 +5,10 @@
 #include "core/heightfield.h"
 #include "core/plan.h"
 #include "io/image.h"
+#include "scene_view.h"
 #include "select.h"
+
+#include <chrono>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -78,7 +81,7 @@ render_request scene_args::request() const {
 }
 
 int render_command(const args& a) {
-    scene_args sa = parse_scene_args(a, {"--stretch"}, {"--out", "--view", "--format", "--exposure", "--gamma"});
+    scene_args sa = parse_scene_args(a, {"--stretch"}, {"--out", "--view", "--format", "--exposure", "--gamma", "--size"});
     auto opt = [&](const std::string& k, const std::string& def) {
         auto it = sa.options.find(k);
         return it == sa.options.end() ? def : it->second;
@@ -87,7 +90,7 @@ int render_command(const args& a) {
     if (out.empty()) throw usage_error("render needs --out FILE");
     view v;
     if (!parse_view(opt("--view", "caustics"), v))
-        throw usage_error("--view: must be caustics or height, got '" + opt("--view", "") + "'");
+        throw usage_error("--view: must be caustics, height or scene, got '" + opt("--view", "") + "'");
     std::string ext = extension_of(out);
     format fmt;
     std::string fmt_name = opt("--format", ext == "npy" ? "npy" : "png");
@@ -103,11 +106,32 @@ int render_command(const args& a) {
     if (!(d.exposure > 0 && d.exposure < 1e6)) throw usage_error("--exposure: must be in (0, 1e6)");
     if (!(d.gamma > 0.1 && d.gamma < 10)) throw usage_error("--gamma: must be in (0.1, 10)");
     d.stretch = sa.flags.count("--stretch") > 0;
+    if (std::string e = view_format_error(v, fmt); !e.empty()) throw usage_error("--" + e);
+    view_size vs; // the scene view's size, WxH
+    if (auto sz = opt("--size", ""); !sz.empty()) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(sz.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < min_view_side ||
+            h < min_view_side || w > max_view_side || h > max_view_side)
+            throw usage_error("--size: must be WxH, each in [" + std::to_string(min_view_side) + ", " +
+                              std::to_string(max_view_side) + "], got '" + sz + "'");
+        vs = {w, h};
+    }
 
     backend_choice bc = make_backend(sa.backend);
     if (!bc.note.empty()) std::fprintf(stderr, "pond: %s\n", bc.note.c_str());
     frame f = bc.chosen->render(sa.request());
-    std::string bytes = encode_view(f, v, fmt, d);
+    std::string bytes;
+    if (v == view::scene) {
+        auto t0 = std::chrono::steady_clock::now();
+        rgb8_image img = render_scene_view(*bc.chosen, f, sa.s, sa.s.camera, vs, d);
+        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "pond: scene view %dx%d on %s: %.1f ms\n", img.width, img.height,
+                     bc.chosen->name().c_str(), ms);
+        bytes = encode_image(img, fmt);
+    } else {
+        bytes = encode_view(f, v, fmt, d);
+    }
     write_file_atomic(out, bytes);
     std::fprintf(stderr, "pond: %s %dx%d on %s (%s), %.1f ms: wrote %s (%zu bytes)\n",
                  std::string(to_string(sa.s.meth)).c_str(), f.e.n, f.e.n, bc.chosen->name().c_str(),

@@ -7,7 +7,7 @@ add_library(pond_core STATIC
   core/scene.cpp core/heightfield.cpp core/optics.cpp core/lobe.cpp
   core/pattern.cpp core/plan.cpp core/parallel.cpp
   core/reference.cpp core/exact.cpp core/splat.cpp core/paper.cpp core/paper8.cpp
-  core/cpu_backend.cpp)
+  core/cpu_backend.cpp core/view.cpp)
 target_include_directories(pond_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_core PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 # The per-pair loops of the methods are written branch-free for the vectoriser,
@@ -18,7 +18,7 @@ add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp io/encode.cpp)
 target_include_directories(pond_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_io PUBLIC pond_core PNG::PNG)
 
-add_library(pond_render STATIC select.cpp)
+add_library(pond_render STATIC select.cpp scene_view.cpp)
 target_include_directories(pond_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_render PUBLIC pond_core pond_io)
 

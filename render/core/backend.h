@@ -7,6 +7,7 @@
 #include "plan.h"
 #include "scene.h"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,7 @@ struct frame {
     double e_flat = 0; // display normalisation (MODEL.md section 7)
     bool reused = false; // a flat pond's cached E
     nlohmann::json stats; // method-specific facts (exact window, paper8 bounds)
+    std::uint64_t serial = 0; // the GL backend's frame number (its E and h may still be on the GPU)
     double total_ms() const;
 };
 

@@ -3,7 +3,7 @@
 # into the library at build time by embed_shaders.cmake.
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 
-set(pond_gl_passes heightfield surface splat_deposit splat_blur exact paper paper8 tonemap)
+set(pond_gl_passes heightfield surface splat_deposit splat_blur exact paper paper8 tonemap scene_view)
 
 set(pond_gl_glsl)
 set(pond_gl_pass_sources)

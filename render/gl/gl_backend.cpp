@@ -8,6 +8,7 @@
 #include "core/methods.h"
 #include "core/pattern.h"
 #include "passes/passes.h"
+#include "passes/scene_view.h"
 
 #include <algorithm>
 #include <cmath>
@@ -48,6 +49,12 @@ struct gl_backend::impl {
     gl::buffer flat_e;
     std::vector<std::uint8_t> flat_rgb;
     std::string flat_rgb_key;
+
+    // The scene view: the frame number whose E and h are in res.e and res.h
+    // (0: none), and the view's own uploads and output.
+    std::uint64_t serial = 0, resident = 0;
+    gl::texture view_h;
+    gl::buffer view_e, view_out;
 
     impl() {
         timer_queries = !ctx.software() && gl::has_gl_extension("GL_ARB_timer_query");
@@ -145,6 +152,7 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
         }
     }
 
+    resident = 0; // the passes below overwrite res.e and res.h
     const double delta = s.width / n;
     const flat_surface fl = flat(s);
     f.e_flat = fl.e_flat;
@@ -233,6 +241,8 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
         }
     }
     gl::check_gl("the frame's passes");
+    f.serial = ++serial;
+    resident = h_ready ? f.serial : 0;
 
     // A flat frame is kept whole (E on the host and on the GPU) for reuse.
     const bool read_e = !rgb || !key.empty() || d->stretch;
@@ -284,6 +294,60 @@ frame gl_backend::render(const render_request& rq) { return impl_->run(rq, nullp
 frame gl_backend::render_rgb8(const render_request& rq, const display_desc& d,
                               std::vector<std::uint8_t>& rgb) {
     return impl_->run(rq, &d, &rgb);
+}
+
+rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const camera_desc& c,
+                                         view_size size, const display_desc& d) {
+    impl& m = *impl_;
+    m.ctx.make_current();
+    const bool resident = f.serial != 0 && f.serial == m.resident;
+    const gl::texture* h = &m.res.h;
+    const gl::buffer* e = &m.res.e;
+    field h_host; // for the view's bound on |h| when f carries no h
+    if (!resident) {
+        if (f.e.empty() || f.h.empty())
+            throw std::invalid_argument("scene view: the frame carries no E and h to view");
+        m.view_h.ensure(f.h.n, GL_R32F);
+        m.view_h.upload_r32f(f.h.v.data());
+        m.view_e.upload(f.e.v.data(), f.e.size() * sizeof(float));
+        h = &m.view_h, e = &m.view_e;
+    } else if (f.h.empty()) {
+        h_host = field(m.res.h.n());
+        glBindTexture(GL_TEXTURE_2D, m.res.h.id());
+        glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        glGetTexImage(GL_TEXTURE_2D, 0, GL_RED, GL_FLOAT, h_host.v.data());
+    }
+    const int n = h->n();
+    const view_setup v = make_view_setup(s, c, f.h.empty() ? h_host : f.h, size);
+    gl::tonemap_params p;
+    p.e_flat = f.e_flat;
+    p.exposure = d.exposure;
+    p.gamma = d.gamma;
+    if (d.stretch && !f.e.empty()) { // the percentiles as tonemap_caustics() takes them
+        const float inv = static_cast<float>(1.0 / (f.e_flat > 0 ? f.e_flat : 1.0));
+        std::vector<float> ev(f.e.v);
+        auto at = [&](double q) {
+            auto k = static_cast<std::size_t>(q * static_cast<double>(ev.size() - 1));
+            std::nth_element(ev.begin(), ev.begin() + static_cast<long>(k), ev.end());
+            return ev[k] * inv;
+        };
+        float p1 = at(0.01), p99 = at(0.99);
+        if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
+    }
+    gl::run_tonemap(m.res, n, p, *e);
+    gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_out);
+    std::vector<std::uint32_t> rgba(static_cast<std::size_t>(v.width) * v.height);
+    m.view_out.read(rgba.data(), rgba.size() * sizeof(std::uint32_t));
+    gl::check_gl("the scene view");
+    rgb8_image img;
+    img.width = v.width, img.height = v.height;
+    img.rgb.resize(rgba.size() * 3);
+    for (std::size_t k = 0; k < rgba.size(); ++k) {
+        img.rgb[3 * k] = static_cast<std::uint8_t>(rgba[k] & 0xff);
+        img.rgb[3 * k + 1] = static_cast<std::uint8_t>((rgba[k] >> 8) & 0xff);
+        img.rgb[3 * k + 2] = static_cast<std::uint8_t>((rgba[k] >> 16) & 0xff);
+    }
+    return img;
 }
 
 std::unique_ptr<backend> make_gl_backend() { return std::make_unique<gl_backend>(); }

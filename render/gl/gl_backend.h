@@ -15,6 +15,7 @@
 #pragma once
 
 #include "core/backend.h"
+#include "core/view.h"
 #include "io/image.h"
 
 #include <cstdint>
@@ -39,6 +40,12 @@ class gl_backend : public backend {
     // (unless d.stretch, which needs E on the host for its percentiles).
     frame render_rgb8(const render_request& rq, const display_desc& d,
                       std::vector<std::uint8_t>& rgb);
+
+    // The scene view (core/view.h) of f, a frame of scene s: the scene_view
+    // pass over f's E and h, read on the GPU when f is this backend's latest
+    // frame, uploaded from f otherwise.
+    rgb8_image render_scene_view(const frame& f, const scene& s, const camera_desc& c, view_size size,
+                                 const display_desc& d);
 
   private:
     struct impl;

@@ -28,13 +28,44 @@ std::string_view content_type(format f) { return f == format::npy ? "application
 bool parse_view(std::string_view s, view& out) {
     if (s == "caustics") out = view::caustics;
     else if (s == "height") out = view::height;
+    else if (s == "scene") out = view::scene;
     else return false;
     return true;
 }
 
-std::string_view to_string(view v) { return v == view::caustics ? "caustics" : "height"; }
+std::string_view to_string(view v) {
+    switch (v) {
+    case view::caustics: return "caustics";
+    case view::height: return "height";
+    case view::scene: return "scene";
+    }
+    return "?";
+}
+
+std::string view_format_error(view v, format fmt) {
+    if (v == view::scene && fmt != format::png)
+        return "format: the scene view is an 8-bit colour image, only png; got " + std::string(to_string(fmt));
+    return {};
+}
+
+rgb8_image render_scene_view_cpu(const frame& f, const scene& s, const camera_desc& c, view_size size,
+                                 const display_desc& d) {
+    if (f.e.empty() || f.h.empty() || f.e.n != f.h.n)
+        throw io_error("scene view: the frame carries no E and h to view");
+    const std::vector<std::uint8_t> floor = tonemap_caustics(f.e, f.e_flat, d);
+    const view_setup v = make_view_setup(s, c, f.h, size);
+    return to_rgb8(trace_view(v, f.h, floor.data()), v.width, v.height);
+}
+
+std::string encode_image(const rgb8_image& img, format fmt) {
+    if (fmt != format::png) throw io_error(view_format_error(view::scene, fmt));
+    if (img.empty()) throw io_error("scene view: no image");
+    return encode_png_rgb8(img.width, img.height, img.rgb.data());
+}
 
 std::string encode_view(const frame& f, view v, format fmt, const display_desc& d) {
+    if (v == view::scene)
+        throw io_error("view scene: needs a scene and a camera; use render_scene_view() and encode_image()");
     const field& src = v == view::caustics ? f.e : f.h;
     const int n = src.n;
     if (fmt == format::npy) return encode_npy(src);

@@ -4,6 +4,7 @@
 
 #include "../core/backend.h"
 #include "../core/field.h"
+#include "../core/view.h"
 
 #include <cstdint>
 #include <stdexcept>
@@ -24,7 +25,7 @@ struct display_desc {
     bool stretch = false; // auto contrast: map the frame's [p1, p99] of v onto the ramp
 };
 
-enum class view { caustics, height };
+enum class view { caustics, height, scene };
 
 // v = E / E_flat -> RGB8 on a water-tinted ramp (rows top to bottom, j = 0 first).
 std::vector<std::uint8_t> tonemap_caustics(const field& e, double e_flat, const display_desc& d);
@@ -46,14 +47,28 @@ enum class format { png, png16, npy };
 bool parse_format(std::string_view s, format& out); // "png" | "png16" | "npy"
 std::string_view to_string(format f);
 std::string_view content_type(format f); // image/png or application/x-npy
-bool parse_view(std::string_view s, view& out); // "caustics" | "height"
+bool parse_view(std::string_view s, view& out); // "caustics" | "height" | "scene"
 std::string_view to_string(view v);
 
 // The one encoder of a frame, used by the CLI and the server alike, so that a
 // REST render and `pond render` of the same scene are the same bytes.
 // caustics: E (png: tone-mapped; png16: round(v 16384); npy: W/m^2).
 // height: h (png: grey-blue ramp over +-max|h|; png16: round((h/max|h| + 1) 32767.5); npy: m).
+// scene: needs the scene and a camera: render_scene_view() then encode_image();
+// encode_view throws io_error for it.
 std::string encode_view(const frame& f, view v, format fmt, const display_desc& d = {});
+
+// The scene view (core/view.h) on the CPU: the floor textured with f's
+// caustics view (tonemap_caustics with d), traced from camera c. The GL
+// backend has its own pass (render/scene_view.h picks one).
+rgb8_image render_scene_view_cpu(const frame& f, const scene& s, const camera_desc& c, view_size size,
+                                 const display_desc& d = {});
+// A scene view image to bytes: png only (an 8-bit colour image); png16 and
+// npy throw io_error naming the format.
+std::string encode_image(const rgb8_image& img, format fmt);
+// Checks that a view can be written in a format: the scene view only as png.
+// Returns an empty string when it can, else the reason ("format: ...").
+std::string view_format_error(view v, format fmt);
 
 // .npy float32 (<f4), shape (N, N), C order.
 std::string encode_npy(const field& f);

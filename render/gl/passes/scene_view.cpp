@@ -1,0 +1,48 @@
+// scene_view.cpp: runs scene_view.glsl: the scene view (render/core/view.h)
+// from the heightfield texture and the packed RGB8 floor texture (the tone
+// map pass's output) into RGBA8 per pixel, read back as RGB8.
+#include "scene_view.h"
+
+namespace pond::gl {
+
+namespace {
+void set3(const program& p, const char* u, const std::array<double, 3>& v) {
+    p.set(u, static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
+}
+} // namespace
+
+void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, const buffer& floor_rgb,
+                    buffer& out) {
+    out.ensure(static_cast<std::size_t>(v.width) * v.height * 4);
+    const program& p = r.programs.get("scene_view");
+    p.use();
+    glUniform2i(p.loc("size"), v.width, v.height);
+    p.set("n", v.n);
+    set3(p, "eye", v.eye);
+    set3(p, "fwd", v.forward);
+    set3(p, "right_v", v.right);
+    set3(p, "up_v", v.up);
+    set3(p, "sun", v.sun);
+    p.set("tan_half", static_cast<float>(v.tan_half_fov));
+    p.set("aspect", static_cast<float>(v.aspect));
+    p.set("W", static_cast<float>(v.width_m));
+    p.set("D", static_cast<float>(v.depth));
+    p.set("delta", static_cast<float>(v.delta));
+    p.set("hb", static_cast<float>(v.h_bound));
+    p.set("zr", static_cast<float>(v.rim_height));
+    p.set("rim", static_cast<float>(v.rim_width));
+    p.set("cutaway", v.cutaway ? 1 : 0);
+    glUniform4i(p.loc("walls"), v.wall[0], v.wall[1], v.wall[2], v.wall[3]);
+    p.set("n1", static_cast<float>(v.n1));
+    p.set("n2", static_cast<float>(v.n2));
+    p.set("fresnel", v.fresnel ? 1 : 0);
+    p.set("extinction", static_cast<float>(v.extinction));
+    p.set("max_steps", v.max_steps);
+    h.bind_sampler(0);
+    floor_rgb.bind(GL_SHADER_STORAGE_BUFFER, 1);
+    out.bind(GL_SHADER_STORAGE_BUFFER, 2);
+    p.dispatch(v.width, v.height);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
+} // namespace pond::gl

@@ -1,0 +1,244 @@
+// scene_view.glsl: the scene view (render/core/view.h), one invocation per
+// output pixel: the eye ray marched to the heightfield h_tex, Snell and
+// Fresnel at the surface, the floor textured with the tone-mapped caustics
+// (the packed RGB8 the tone map pass leaves in floor_buf), walls, deck, sky.
+// It follows render/core/view.cpp line by line; the GL tests hold the two
+// together.
+layout(local_size_x = 8, local_size_y = 8) in;
+
+layout(binding = 0) uniform sampler2D h_tex;
+layout(std430, binding = 1) readonly buffer floor_buf { uint floor_rgb[]; }; // packed RGB8, N x N
+layout(std430, binding = 2) writeonly buffer out_buf { uint px[]; };       // RGBA8 per pixel
+
+uniform ivec2 size;
+uniform int n;
+uniform vec3 eye, fwd, right_v, up_v, sun;
+uniform float tan_half, aspect;
+uniform float W, D, delta, hb, zr, rim;
+uniform int cutaway;
+uniform ivec4 walls;
+uniform float n1, n2;
+uniform int fresnel;
+uniform float extinction;
+uniform int max_steps;
+
+const float INF = 1e30;
+const vec3 horizon = vec3(0.78, 0.86, 0.93), zenith = vec3(0.28, 0.52, 0.82), ground = vec3(0.42, 0.44, 0.40);
+const vec3 coping = vec3(0.93, 0.93, 0.90), paving = vec3(0.58, 0.60, 0.55);
+const vec3 tile = vec3(0.82, 0.88, 0.90), deep = vec3(0.05, 0.20, 0.26), underside = vec3(0.20, 0.20, 0.22);
+
+bool wall_on(int k) { return walls[k] != 0; }
+
+void cell(float x, float y, out ivec2 ij, out vec2 f) {
+    float u = clamp(x / delta - 0.5, 0.0, float(n - 1));
+    float w = clamp(y / delta - 0.5, 0.0, float(n - 1));
+    ij = ivec2(min(int(u), max(n - 2, 0)), min(int(w), max(n - 2, 0)));
+    f = vec2(u - float(ij.x), w - float(ij.y));
+}
+
+float hfetch(int i, int j) { return texelFetch(h_tex, ivec2(i, j), 0).x; }
+
+float height(float x, float y) {
+    if (n == 1) return hfetch(0, 0);
+    ivec2 ij; vec2 f;
+    cell(x, y, ij, f);
+    float h00 = hfetch(ij.x, ij.y), h10 = hfetch(ij.x + 1, ij.y);
+    float h01 = hfetch(ij.x, ij.y + 1), h11 = hfetch(ij.x + 1, ij.y + 1);
+    float a = h00 + f.x * (h10 - h00);
+    float b = h01 + f.x * (h11 - h01);
+    return a + f.y * (b - a);
+}
+
+vec3 texel(int i, int j) {
+    int o = 3 * (j * n + i);
+    uint r = (floor_rgb[o >> 2] >> (8 * (o & 3))) & 0xffu;
+    uint g = (floor_rgb[(o + 1) >> 2] >> (8 * ((o + 1) & 3))) & 0xffu;
+    uint b = (floor_rgb[(o + 2) >> 2] >> (8 * ((o + 2) & 3))) & 0xffu;
+    return vec3(float(r), float(g), float(b)) / 255.0;
+}
+
+vec3 floor_at(float x, float y) {
+    if (n == 1) return texel(0, 0);
+    ivec2 ij; vec2 f;
+    cell(x, y, ij, f);
+    vec3 a = mix(texel(ij.x, ij.y), texel(ij.x + 1, ij.y), f.x);
+    vec3 b = mix(texel(ij.x, ij.y + 1), texel(ij.x + 1, ij.y + 1), f.x);
+    return mix(a, b, f.y);
+}
+
+vec3 sky(vec3 d) {
+    vec3 c = d.z >= 0.0 ? mix(horizon, zenith, sqrt(d.z)) : mix(horizon, ground, min(1.0, -4.0 * d.z));
+    float s = max(0.0, dot(d, sun));
+    float glow = s * s;
+    glow *= glow; glow *= glow; glow *= glow; glow *= glow; glow *= glow; glow *= glow;
+    float disk = glow * glow;
+    disk *= disk; disk *= disk;
+    return c + (0.25 * glow + 3.0 * disk) * vec3(1.0, 0.95, 0.80);
+}
+
+vec3 wall_colour(vec3 p, int k) {
+    float u = k < 2 ? p.y : p.x;
+    float g = W / 12.0;
+    bool line = fract(u / g) < 0.04 || fract((p.z + D) / g) < 0.04;
+    float shade = 0.55 + 0.45 * clamp((p.z + D) / (D + zr), 0.0, 1.0);
+    return (shade * (line ? 0.80 : 1.0)) * tile;
+}
+
+vec3 deck(vec3 p) {
+    float dx = max(max(-p.x, p.x - W), 0.0), dy = max(max(-p.y, p.y - W), 0.0);
+    vec3 c = max(dx, dy) < rim ? coping : paving;
+    float r = length(p.xy - vec2(0.5 * W));
+    return mix(c, horizon, 1.0 - exp(-r / (8.0 * W)));
+}
+
+float to_side(vec3 p, vec3 d, out int k) {
+    float tx = d.x > 0.0 ? (W - p.x) / d.x : d.x < 0.0 ? -p.x / d.x : INF;
+    float ty = d.y > 0.0 ? (W - p.y) / d.y : d.y < 0.0 ? -p.y / d.y : INF;
+    k = tx <= ty ? (d.x > 0.0 ? 1 : 0) : (d.y > 0.0 ? 3 : 2);
+    return max(min(tx, ty), 0.0);
+}
+
+vec3 underwater(vec3 s, vec3 t) {
+    int k;
+    float ts = to_side(s, t, k);
+    float tf = t.z < 0.0 ? (-D - s.z) / t.z : INF;
+    vec3 c;
+    float r;
+    if (tf <= ts) {
+        r = max(tf, 0.0);
+        vec3 q = s + r * t;
+        c = floor_at(q.x, q.y);
+    } else {
+        r = ts;
+        vec3 p = s + r * t;
+        if (t.z > 0.0 && p.z > 0.0) c = deep;
+        else c = wall_on(k) ? wall_colour(p, k) : sky(t);
+    }
+    if (extinction > 0.0) c = exp(-extinction * r) * c;
+    return c;
+}
+
+vec3 enter_water(vec3 p, vec3 d, vec3 nrm) {
+    float c = -dot(d, nrm);
+    if (c < 0.0) { nrm = -nrm; c = -c; }
+    vec3 r = d + (2.0 * c) * nrm;
+    float eta = n1 / n2;
+    float k = 1.0 - eta * eta * (1.0 - c * c);
+    if (k < 0.0) return sky(r);
+    float ct = sqrt(k);
+    float tr = 1.0;
+    if (fresnel != 0) {
+        float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
+        float rp = (n1 * ct - n2 * c) / (n1 * ct + n2 * c);
+        tr = 1.0 - 0.5 * (rs * rs + rp * rp);
+    }
+    vec3 t = eta * d + (eta * c - ct) * nrm;
+    vec3 under = underwater(p, t);
+    return (1.0 - tr) * sky(r) + tr * under;
+}
+
+vec3 surface_normal(float x, float y) {
+    float gx = (height(x + delta, y) - height(x - delta, y)) / (2.0 * delta);
+    float gy = (height(x, y + delta) - height(x, y - delta)) / (2.0 * delta);
+    return normalize(vec3(-gx, -gy, 1.0));
+}
+
+float fdist(vec3 o, vec3 d, float t) {
+    vec3 p = o + t * d;
+    return p.z - height(p.x, p.y);
+}
+
+vec3 trace(vec3 o, vec3 d) {
+    float t0 = 0.0;
+    if (cutaway == 0) {
+        if (d.z > -1e-7) return sky(d);
+        t0 = (zr - o.z) / d.z;
+        vec3 p = o + t0 * d;
+        if (p.x < 0.0 || p.x > W || p.y < 0.0 || p.y > W) return deck(p);
+    } else {
+        float top = max(zr, hb);
+        vec3 lo = vec3(0.0, 0.0, -D), hi = vec3(W, W, top);
+        float tn = -INF, tf = INF;
+        int face = -1;
+        for (int a = 0; a < 3; ++a) {
+            if (abs(d[a]) < 1e-12) {
+                if (o[a] < lo[a] || o[a] > hi[a]) return sky(d);
+                continue;
+            }
+            float t1 = (lo[a] - o[a]) / d[a], t2 = (hi[a] - o[a]) / d[a];
+            float nr = min(t1, t2), fr = max(t1, t2);
+            if (nr > tn) { tn = nr; face = 2 * a + (d[a] > 0.0 ? 0 : 1); }
+            tf = min(tf, fr);
+        }
+        if (tn > tf || tf < 0.0) return sky(d);
+        t0 = max(tn, 0.0);
+        if (face == 4) return underside;
+        if (face >= 0 && face < 4 && tn > 0.0) {
+            vec3 p = o + t0 * d;
+            if (wall_on(face)) return wall_colour(p, face);
+            if (p.z <= height(p.x, p.y)) {
+                vec3 outn = face == 0 ? vec3(-1, 0, 0) : face == 1 ? vec3(1, 0, 0) : face == 2 ? vec3(0, -1, 0) : vec3(0, 1, 0);
+                return enter_water(p, d, outn);
+            }
+        }
+    }
+    vec3 p0 = o + t0 * d;
+    int k;
+    float t_side = t0 + to_side(p0, d, k);
+    float t_floor = d.z < 0.0 ? (-D - o.z) / d.z : INF;
+    float t_end = min(t_side, t_floor);
+    float a = t0, b = t_end;
+    if (d.z < 0.0) {
+        a = max(a, (hb - o.z) / d.z);
+        b = min(b, (-hb - o.z) / d.z);
+    } else {
+        b = -INF;
+    }
+    bool hit = false;
+    float th = 0.0;
+    if (a <= b) {
+        float dxy = length(d.xy);
+        float span = b - a;
+        int steps = int(ceil(span * dxy / (0.5 * delta)));
+        steps = clamp(steps, 1, max_steps);
+        float dt = span / float(steps);
+        float tp = a, fp = fdist(o, d, a);
+        if (fp <= 0.0) { hit = true; th = a; }
+        for (int s = 1; s <= steps && !hit; ++s) {
+            float t = a + float(s) * dt, ft = fdist(o, d, t);
+            if (ft <= 0.0) {
+                for (int it = 0; it < 5; ++it) {
+                    float tm = tp + (t - tp) * fp / (fp - ft);
+                    float fm = fdist(o, d, tm);
+                    if (fm <= 0.0) { t = tm; ft = fm; }
+                    else { tp = tm; fp = fm; }
+                }
+                hit = true;
+                th = t;
+            }
+            tp = t;
+            fp = ft;
+        }
+    }
+    if (!hit) {
+        if (t_floor <= t_side) {
+            vec3 q = o + t_floor * d;
+            return floor_at(q.x, q.y);
+        }
+        vec3 p = o + t_side * d;
+        return wall_on(k) ? wall_colour(p, k) : sky(d);
+    }
+    vec3 s = o + th * d;
+    return enter_water(s, d, surface_normal(s.x, s.y));
+}
+
+void main() {
+    ivec2 ij = ivec2(gl_GlobalInvocationID.xy);
+    if (ij.x >= size.x || ij.y >= size.y) return;
+    float x = ((float(ij.x) + 0.5) / float(size.x) * 2.0 - 1.0) * tan_half * aspect;
+    float y = (1.0 - (float(ij.y) + 0.5) / float(size.y) * 2.0) * tan_half;
+    vec3 d = normalize(fwd + x * right_v + y * up_v);
+    vec3 c = trace(eye, d);
+    c = vec3(c.x > 0.0 ? min(c.x, 1.0) : 0.0, c.y > 0.0 ? min(c.y, 1.0) : 0.0, c.z > 0.0 ? min(c.z, 1.0) : 0.0);
+    px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(c, 1.0));
+}

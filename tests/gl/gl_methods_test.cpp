@@ -64,11 +64,12 @@ TEST_CASE("GL paper matches the CPU paper to 1e-4 relative RMS") {
 
 // The blur and the convolution each have a compiled-in path (several outputs
 // per invocation from one shared window: splat's blur radius <= 64, paper's
-// K <= 15) and a loop for the rest; every path against the CPU, at the sizes
+// K <= 15) and a loop for the rest, and exact's gather takes 8 floor points
+// per invocation; every path against the CPU, at the sizes
 // where each is taken (1024^2 default pond: blur radius 28; 512^2 broad lobe:
 // radius 69, the loop; K = 3, 15 (compiled) and 17 (the loop)), edges where
 // a window runs past the grid included.
-TEST_CASE("GL splat's blur and paper's convolution match the CPU on every path") {
+TEST_CASE("GL blur, convolution and gather match the CPU on every path") {
     auto cpu = make_cpu_backend();
     struct one_case {
         method m;
@@ -84,6 +85,8 @@ TEST_CASE("GL splat's blur and paper's convolution match the CPU on every path")
         {method::paper, 100, {{"kernel", 15}, {"light", {{"elevation", 50.0}}}}, "paper 100^2, K = 15, slanted"},
         {method::paper, 128, {{"kernel", 17}}, "paper 128^2, K = 17 (the loop)"},
         {method::paper8, 100, {{"kernel", 9}}, "paper8 100^2, K = 9"},
+        {method::exact, 100, {{"light", {{"elevation", 60.0}}}}, "exact 100^2 (not a multiple of 8), slanted"},
+        {method::exact, 100, {{"depth", 0.004}}, "exact 100^2, thin water (footprints normalised)"},
     };
     for (const one_case& c : cases) {
         scene s = apply_scene_patch(scene{}, c.patch);

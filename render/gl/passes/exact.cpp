@@ -66,7 +66,8 @@ void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w) {
     r.surface.bind_sampler(1);
     r.e.ensure(static_cast<std::size_t>(in.n) * static_cast<std::size_t>(in.n) * sizeof(float));
     r.e.bind(GL_SHADER_STORAGE_BUFFER, 0);
-    prog.dispatch(in.n, in.n);
+    constexpr int out = 8; // OUT of exact.glsl's GATHER: floor points per invocation
+    prog.dispatch((in.n + out - 1) / out, in.n);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 

@@ -54,31 +54,62 @@ void main() {
 #endif
 
 #ifdef GATHER
+// OUT neighbouring floor points of one row per invocation. Along a window row
+// they need the cells x0 - offset - radius + k + m (k = 0 .. 2 radius, m < OUT):
+// a sliding window of OUT cells' terms (h, Lt, F) in registers, shifted by
+// one cell per k, so each cell is fetched once for all OUT floor points
+// instead of once per pair. Each floor point still sums its own square
+// window in the order of the one-point gather (rows, then columns,
+// ascending). A cell outside the grid, or dark, adds exactly 0.
+#define OUT 8
 layout(binding = 1) uniform sampler2D surface_tex;
 layout(std430, binding = 0) writeonly buffer e_buf { float e[]; };
+
+struct cell_terms {
+    vec3 lt;
+    float f, h, xc;
+};
+cell_terms cell_at(int i, int j) {
+    int ic = clamp(i, 0, n - 1);
+    vec4 s = texelFetch(surface_tex, ivec2(ic, j), 0);
+    cell_terms c;
+    c.lt = s.xyz;
+    c.f = (i == ic && s.w > 0.0) ? s.w : 0.0;
+    c.h = texelFetch(h_tex, ivec2(ic, j), 0).x;
+    c.xc = (float(i) + 0.5) * delta;
+    return c;
+}
+
 void main() {
-    ivec2 q = ivec2(gl_GlobalInvocationID.xy);
-    if (q.x >= n || q.y >= n) return;
-    float x0 = (float(q.x) + 0.5) * delta;
-    float y0 = (float(q.y) + 0.5) * delta;
-    ivec2 lo = max(ivec2(0), q - offset - radius);
-    ivec2 hi = min(ivec2(n - 1), q - offset + radius);
-    float acc = 0.0;
-    for (int j = lo.y; j <= hi.y; ++j) {
-        float py = y0 - (float(j) + 0.5) * delta;
-        for (int i = lo.x; i <= hi.x; ++i) {
-            vec4 s = texelFetch(surface_tex, ivec2(i, j), 0);
-            if (s.w <= 0.0) continue;
-            float r2;
-            float wgt = weight(vec2(x0 - (float(i) + 0.5) * delta, py),
-                               texelFetch(h_tex, ivec2(i, j), 0).x, s.xyz, r2);
-            if (wgt == 0.0) continue;
+    int x0 = int(gl_GlobalInvocationID.x) * OUT, y = int(gl_GlobalInvocationID.y);
+    if (x0 >= n || y >= n) return;
+    float yq = (float(y) + 0.5) * delta;
+    float acc[OUT];
+    float xq[OUT];
+    for (int m = 0; m < OUT; ++m) {
+        acc[m] = 0.0;
+        xq[m] = (float(x0 + m) + 0.5) * delta;
+    }
+    const int ibase = x0 - offset.x - radius; // the first cell of floor point x0's window
+    int jlo = max(0, y - offset.y - radius), jhi = min(n - 1, y - offset.y + radius);
+    for (int j = jlo; j <= jhi; ++j) {
+        float py = yq - (float(j) + 0.5) * delta;
+        cell_terms w[OUT];
+        for (int m = 0; m < OUT - 1; ++m) w[m + 1] = cell_at(ibase + m, j);
+        for (int k = 0; k <= 2 * radius; ++k) {
+            for (int m = 0; m < OUT - 1; ++m) w[m] = w[m + 1];
+            w[OUT - 1] = cell_at(ibase + k + OUT - 1, j);
+            for (int m = 0; m < OUT; ++m) {
+                float r2;
+                float wgt = weight(vec2(xq[m] - w[m].xc, py), w[m].h, w[m].lt, r2);
 #ifdef ABSORPTION
-            wgt *= exp(-eps * sqrt(r2));
+                wgt *= exp(-eps * sqrt(r2));
 #endif
-            acc += s.w * wgt;
+                acc[m] += w[m].f * wgt;
+            }
         }
     }
-    e[q.y * n + q.x] = acc * (delta * delta);
+    for (int m = 0; m < OUT; ++m)
+        if (x0 + m < n) e[y * n + x0 + m] = acc[m] * (delta * delta);
 }
 #endif

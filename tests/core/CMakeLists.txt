@@ -1,5 +1,5 @@
 add_executable(core_tests scene_test.cpp heightfield_test.cpp invariants_test.cpp
-               hard_cases_test.cpp io_test.cpp plan_test.cpp schema_test.cpp)
+               hard_cases_test.cpp io_test.cpp plan_test.cpp schema_test.cpp view_test.cpp)
 target_link_libraries(core_tests PRIVATE pond_core pond_io pond_test_main)
 target_compile_definitions(core_tests PRIVATE POND_PROTO_DIR="${PROJECT_SOURCE_DIR}/proto")
 catch_discover_tests(core_tests TEST_PREFIX "core: " PROPERTIES TIMEOUT 600)

@@ -1,7 +1,7 @@
 # tests/gl: the GL backend against its CPU twin, on whatever context EGL gives
 # (llvmpipe on a machine without a GPU). Needs render/gl (POND_BUILD_GL).
 if(TARGET pond_gl)
-  add_executable(gl_tests gl_methods_test.cpp gl_backend_test.cpp)
+  add_executable(gl_tests gl_methods_test.cpp gl_backend_test.cpp gl_view_test.cpp)
   target_include_directories(gl_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/core)
   target_link_libraries(gl_tests PRIVATE pond_gl pond_core pond_io pond_test_main)
   catch_discover_tests(gl_tests TEST_PREFIX "gl: " PROPERTIES TIMEOUT 900)

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <optional>
 #include <stdexcept>
 
@@ -59,6 +60,12 @@ struct gl_backend::impl {
     impl() {
         timer_queries = !ctx.software() && gl::has_gl_extension("GL_ARB_timer_query");
         float_atomics = gl::has_gl_extension("GL_NV_shader_atomic_float");
+        if (const char* half = std::getenv("POND_GL_HALF")) {
+            const std::string v = half;
+            if (v != "0" && v != "1" && !v.empty())
+                throw std::runtime_error("POND_GL_HALF: must be 0 or 1 (RGBA16F targets), got '" + v + "'");
+            res.half_targets = v == "1";
+        }
     }
 
     frame run(const render_request& rq, const display_desc* d, std::vector<std::uint8_t>* rgb);
@@ -124,6 +131,7 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
     if (rq.heightfield)
         for (float x : rq.heightfield->v) bound = std::max(bound, static_cast<double>(std::fabs(x)));
     f.plan = make_plan(s, src, rq.heightfield != nullptr, bound);
+    if (res.half_targets) f.stats["gl_targets"] = "rgba16f";
     if (rq.pattern) f.plan.light_pattern = s.effects.light_pattern;
     const int n = s.grid;
     const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
@@ -164,7 +172,7 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
     gl::frame_inputs in{s, f.plan, src, fl, n, delta, host};
 
     res.h.ensure(n, GL_R32F);
-    res.surface.ensure(n, GL_RGBA32F);
+    res.surface.ensure(n, res.half_targets ? GL_RGBA16F : GL_RGBA32F);
     res.e.ensure(cells * sizeof(float));
     bool h_ready = false, pattern_ready = false;
     std::optional<exact_window> window;

@@ -149,3 +149,33 @@ TEST_CASE("ten thousand impulses and the largest grid stay finite on GL") {
     big.meth = method::splat;
     CHECK(all_finite_nonnegative(render_with(shared_gl(), big).e));
 }
+
+// POND_GL_HALF=1 (the float16 experiment, docs/gl.md): the surface and
+// paper's terms in RGBA16F. The switch takes effect (the frame says so, and
+// splat's E moves off the float32 result, by the order of half's ulp), and
+// a value other than 0 or 1 is refused by name.
+TEST_CASE("POND_GL_HALF=1 renders with RGBA16F targets and other values are refused") {
+    ::setenv("POND_GL_HALF", "yes", 1);
+    CHECK_THROWS_WITH(make_gl_backend(), Catch::Contains("POND_GL_HALF"));
+    ::setenv("POND_GL_HALF", "1", 1);
+    std::unique_ptr<backend> half;
+    try {
+        half = make_gl_backend();
+    } catch (...) {
+        ::unsetenv("POND_GL_HALF");
+        throw;
+    }
+    ::unsetenv("POND_GL_HALF");
+    scene s;
+    s.grid = 128;
+    s.meth = method::splat;
+    frame h = render_with(*half, s);
+    frame f = render_with(shared_gl(), s);
+    CHECK(h.stats.value("gl_targets", "") == "rgba16f");
+    CHECK(!f.stats.contains("gl_targets"));
+    CHECK(all_finite_nonnegative(h.e));
+    const double rms = relative_rms(h.e, f.e);
+    INFO("splat 128^2, RGBA16F against RGBA32F targets: relative RMS " << rms);
+    CHECK(rms > 1e-6);
+    CHECK(rms < 1e-2);
+}

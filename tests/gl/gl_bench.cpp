@@ -1,7 +1,11 @@
 // gl_bench.cpp: per-pass timings of the GL backend's full frame (heightfield,
 // surface, the method, tone map and RGB8 read back, as render_rgb8 runs it)
-// for docs/gl.md. Not a test: `gl_bench [grid] [frames] [method]`.
+// for docs/gl.md, and the relative RMS of one frame's E against the CPU
+// backend's (the same method). Not a test: `gl_bench [grid] [frames] [method]`;
+// POND_GL_HALF=1 times the RGBA16F targets.
 #include "gl/gl_backend.h"
+
+#include <cmath>
 
 #include <algorithm>
 #include <chrono>
@@ -41,6 +45,18 @@ int main(int argc, char** argv) {
         };
         std::printf("%-7s wall %8.2f |", std::string(to_string(m)).c_str(), median(wall));
         for (auto& [name, v] : per_pass) std::printf(" %s %.2f", name.c_str(), median(v));
+        // E of the last frame's scene on both backends: sqrt(sum (g - c)^2 / sum c^2).
+        if (grid <= 512) {
+            frame g = b.render(rq);
+            frame c = make_cpu_backend()->render(rq);
+            double num = 0, den = 0;
+            for (std::size_t k = 0; k < c.e.v.size(); ++k) {
+                const double d = static_cast<double>(g.e.v[k]) - c.e.v[k];
+                num += d * d;
+                den += static_cast<double>(c.e.v[k]) * c.e.v[k];
+            }
+            std::printf(" | vs cpu: relative RMS %.2e", den > 0 ? std::sqrt(num / den) : 0.0);
+        }
         std::printf("\n");
     }
 }

@@ -51,7 +51,9 @@ exact_window exact_window_gl(gl_resources& r, const frame_inputs& in) {
 }
 
 void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_window& w) {
-    const program& prog = exact_program(r, in, w, {"NORMALISE"});
+    const program& prog = exact_program(
+        r, in, w, r.half_targets ? std::vector<std::string>{"NORMALISE", "HALF_TARGETS"}
+                                 : std::vector<std::string>{"NORMALISE"});
     r.h.bind_sampler(0);
     r.surface.bind_image(0, GL_READ_WRITE);
     prog.dispatch(in.n, in.n);

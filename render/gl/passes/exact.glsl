@@ -33,7 +33,7 @@ float weight(vec2 p, float h, vec3 lt, out float r2) {
 }
 
 #ifdef NORMALISE
-layout(rgba32f, binding = 0) uniform image2D surface_img;
+layout(RGBA_TARGET, binding = 0) uniform image2D surface_img;
 void main() {
     ivec2 c = ivec2(gl_GlobalInvocationID.xy);
     if (c.x >= n || c.y >= n) return;

@@ -42,8 +42,9 @@ void run_paper_convolve(gl_resources& r, const frame_inputs& in, const paper_ker
 void run_paper(gl_resources& r, const frame_inputs& in) {
     const int n = in.n;
     const paper_kernel k = make_paper_kernel(in.host);
-    r.terms.ensure(n, GL_RGBA32F);
-    const program& terms = r.programs.get("paper", {"TERMS"});
+    r.terms.ensure(n, r.half_targets ? GL_RGBA16F : GL_RGBA32F);
+    const program& terms = r.programs.get(
+        "paper", r.half_targets ? std::vector<std::string>{"TERMS", "HALF_TARGETS"} : std::vector<std::string>{"TERMS"});
     terms.use();
     terms.set("n", n);
     terms.set("e_hat", static_cast<float>(k.e_hat[0]), static_cast<float>(k.e_hat[1]),

@@ -12,7 +12,7 @@ uniform int n;
 
 #ifdef TERMS
 layout(binding = 1) uniform sampler2D surface_tex;
-layout(rgba32f, binding = 0) uniform writeonly image2D terms_out;
+layout(RGBA_TARGET, binding = 0) uniform writeonly image2D terms_out;
 uniform vec3 e_hat;
 uniform float nm1; // n - 1
 

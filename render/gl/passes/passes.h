@@ -44,6 +44,11 @@ struct gl_resources {
     buffer rgb;       // packed RGB8 of the tone-mapped frame
     buffer tone_table; // the tone map's ramp table, for table_exposure / table_gamma
     double table_exposure = -1, table_gamma = -1;
+    // POND_GL_HALF=1: the surface and paper's terms in RGBA16F instead of
+    // RGBA32F (an experiment: see docs/gl.md, "float16 targets"). paper8's
+    // terms stay RGBA32F (its decoded 8-bit levels k / 255 need 24 bits to be
+    // the CPU's floats), and so do h and E (SSBO floats).
+    bool half_targets = false;
 };
 
 // Heightfield from wave sources (MODEL.md 2) into r.h.

@@ -12,6 +12,7 @@ void run_surface(gl_resources& r, const frame_inputs& in) {
     // Double only where float's last ulp of Lt shows: paper's (Lt.e)^(n-1).
     const bool dbl = in.s.meth == method::paper;
     if (dbl) defines.push_back("DOUBLE");
+    if (r.half_targets) defines.push_back("HALF_TARGETS");
     const program& prog = r.programs.get("surface", defines);
     prog.use();
     vec3 li = light_direction(in.s.light);

@@ -16,7 +16,7 @@ layout(binding = 0) uniform sampler2D h_tex;
 #ifdef PATTERN
 layout(binding = 1) uniform sampler2D ls_tex;
 #endif
-layout(rgba32f, binding = 0) uniform writeonly image2D surface_out;
+layout(RGBA_TARGET, binding = 0) uniform writeonly image2D surface_out;
 
 uniform int n;
 uniform real delta;

@@ -1,10 +1,15 @@
-// bench_cmd.cpp: `pond bench`: the median time per frame of every method on
-// every backend and grid size, with its per-pass breakdown.
+// bench_cmd.cpp: `pond bench`: the median time per full frame (heightfield,
+// the method, tone map to RGB8 and read back; no PNG) of every method on
+// every backend and grid size, with its per-pass breakdown, and the GL/CPU
+// time ratio of each method and grid from the same run.
 #include "commands.h"
 #include "scene_args.h"
 
 #include "io/image.h"
 #include "select.h"
+#ifdef POND_HAVE_GL
+#include "gl/gl_backend.h"
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -43,23 +48,61 @@ struct row {
 
 int accuracy_command(const args& a); // bench_accuracy.cpp
 
+const char* bench_usage =
+    "usage: pond bench [--grids 128,256,512,1024] [--methods reference,exact,splat,paper,paper8]\n"
+    "                  [--backends cpu,gl] [--runs 7] [--budget MS] [--csv FILE] [scene options]\n"
+    "       pond bench accuracy ...\n"
+    "\n"
+    "Times full frames (heightfield, the method, tone map to RGB8, read back; no PNG)\n"
+    "of a moving pond (the clock advances 1/30 s a frame, so nothing is reused):\n"
+    "one warm-up frame, then up to --runs frames while a configuration has spent\n"
+    "less than --budget ms (default 20000). Prints a markdown table (median ms,\n"
+    "frames/s, median per pass) and the GL/CPU ratio of each method and grid;\n"
+    "--csv FILE writes backend,method,grid,median_ms,fps,runs,gl_cpu_time_ratio,passes.\n"
+    "The renderer (GL_RENDERER, OpenGL GL_VERSION) of each backend is logged on stderr.\n";
+
 int bench_command(const args& a_in) {
     if (!a_in.empty() && a_in[0] == "accuracy") return accuracy_command(args(a_in.begin() + 1, a_in.end()));
+    for (const std::string& a : a_in)
+        if (a == "--help" || a == "-h") {
+            std::fputs(bench_usage, stdout);
+            return 0;
+        }
     scene_args sa = parse_scene_args(a_in, {}, {"--grids", "--methods", "--backends", "--runs", "--csv", "--budget"});
     auto opt = [&](const std::string& k, const std::string& def) {
         auto it = sa.options.find(k);
         return it == sa.options.end() ? def : it->second;
     };
     std::vector<int> grids;
-    for (const std::string& g : split(opt("--grids", "128,256,512,1024"))) grids.push_back(std::stoi(g));
+    for (const std::string& g : split(opt("--grids", "128,256,512,1024"))) {
+        std::size_t used = 0;
+        int n = 0;
+        try {
+            n = std::stoi(g, &used);
+        } catch (const std::exception&) {
+        }
+        if (used != g.size() || n < 1 || n > 8192)
+            throw usage_error("--grids: each grid must be a whole number in 1..8192, got '" + g + "'");
+        grids.push_back(n);
+    }
     std::vector<method> methods;
     for (const std::string& m : split(opt("--methods", "reference,exact,splat,paper,paper8"))) {
         method mm;
         if (!parse_method(m, mm)) throw usage_error("--methods: unknown method '" + m + "'");
         methods.push_back(mm);
     }
-    const int runs = std::max(1, std::stoi(opt("--runs", "7")));
-    const double budget_ms = std::stod(opt("--budget", "20000")); // per configuration
+    auto number = [&](const std::string& k, const std::string& def) {
+        const std::string v = opt(k, def);
+        try {
+            std::size_t used = 0;
+            double x = std::stod(v, &used);
+            if (used == v.size() && x > 0) return x;
+        } catch (const std::exception&) {
+        }
+        throw usage_error(k + ": must be a positive number, got '" + v + "'");
+    };
+    const int runs = std::max(1, static_cast<int>(number("--runs", "7")));
+    const double budget_ms = number("--budget", "20000"); // per configuration
 
     std::vector<row> rows;
     for (const std::string& bname : split(opt("--backends", gl_available_in_build() ? "cpu,gl" : "cpu"))) {
@@ -83,14 +126,30 @@ int bench_command(const args& a_in) {
                 std::vector<double> totals;
                 std::map<std::string, std::vector<double>> passes;
                 double spent = 0;
+                // One full frame: the backend's passes, then the tone map to RGB8
+                // and its read back (on the GPU for GL, tonemap_caustics on the CPU).
+                const display_desc disp{};
+                std::vector<std::uint8_t> rgb;
+                auto full_frame = [&](int k) {
+                    rq.s.time = s.time + k / 30.0; // a moving pond: nothing is reused
+#ifdef POND_HAVE_GL
+                    if (auto* g = dynamic_cast<gl_backend*>(bc.chosen.get())) return g->render_rgb8(rq, disp, rgb);
+#endif
+                    frame f = bc.chosen->render(rq);
+                    auto t0 = std::chrono::steady_clock::now();
+                    rgb = tonemap_caustics(f.e, f.e_flat, disp);
+                    f.times.push_back(
+                        {"tonemap", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
+                    return f;
+                };
                 try {
                     // One warm-up frame (shader compile, allocation), then timed frames.
                     auto t0 = std::chrono::steady_clock::now();
-                    bc.chosen->render(rq);
+                    full_frame(0);
                     spent = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
                     for (int k = 0; k < runs && (k == 0 || spent < budget_ms); ++k) {
                         auto t1 = std::chrono::steady_clock::now();
-                        frame f = bc.chosen->render(rq);
+                        frame f = full_frame(k + 1);
                         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
                         spent += ms;
                         totals.push_back(ms);
@@ -121,6 +180,31 @@ int bench_command(const args& a_in) {
         std::printf("| %s | %s | %d | %.2f | %.1f | %d | %s |\n", r.backend.c_str(), r.method.c_str(), r.grid,
                     r.median_ms, r.median_ms > 0 ? 1000.0 / r.median_ms : 0.0, r.runs, ps.c_str());
     }
+    // The GL/CPU time ratio of each method and grid, from this run (the seed's
+    // hardware-against-software column): cpu median / gl median, > 1 when GL is faster.
+    auto find = [&](const std::string& b, const std::string& m, int n) -> const row* {
+        for (const row& r : rows)
+            if (r.backend == b && r.method == m && r.grid == n && r.runs > 0) return &r;
+        return nullptr;
+    };
+    auto speedup = [&](const row& r) {
+        const row* c = find("cpu", r.method, r.grid);
+        const row* g = find("gl", r.method, r.grid);
+        return (c && g && g->median_ms > 0) ? c->median_ms / g->median_ms : 0.0;
+    };
+    bool any_pair = false;
+    for (const row& r : rows)
+        if (r.backend == "gl" && speedup(r) > 0) any_pair = true;
+    if (any_pair) {
+        std::printf("\n| method | grid | gl ms | cpu ms | gl/cpu time | cpu/gl (GL speed-up) |\n"
+                    "|---|---:|---:|---:|---:|---:|\n");
+        for (const row& r : rows) {
+            if (r.backend != "gl" || speedup(r) <= 0) continue;
+            const row* c = find("cpu", r.method, r.grid);
+            std::printf("| %s | %d | %.2f | %.2f | %.3f | %.2f |\n", r.method.c_str(), r.grid, r.median_ms,
+                        c->median_ms, r.median_ms / c->median_ms, speedup(r));
+        }
+    }
     // Output encoding of one frame per grid (CPU, default display), median of 21.
     std::printf("\n| output | grid | median ms | bytes |\n|---|---:|---:|---:|\n");
     for (int n : grids) {
@@ -144,12 +228,14 @@ int bench_command(const args& a_in) {
     std::string csv = opt("--csv", "");
     if (!csv.empty()) {
         std::ofstream out(csv);
-        out << "backend,method,grid,median_ms,fps,runs,passes\n";
+        out << "backend,method,grid,median_ms,fps,runs,gl_cpu_time_ratio,passes\n";
         for (const row& r : rows) {
             std::string ps;
             for (auto& [name, ms] : r.pass_ms) ps += (ps.empty() ? "" : ";") + name + "=" + std::to_string(ms);
             out << r.backend << ',' << r.method << ',' << r.grid << ',' << r.median_ms << ','
-                << (r.median_ms > 0 ? 1000.0 / r.median_ms : 0.0) << ',' << r.runs << ',' << ps << '\n';
+                << (r.median_ms > 0 ? 1000.0 / r.median_ms : 0.0) << ',' << r.runs << ',';
+            if (speedup(r) > 0) out << 1.0 / speedup(r); // gl ms / cpu ms of this method and grid
+            out << ',' << ps << '\n';
         }
         if (!out) throw std::runtime_error("cannot write " + csv);
     }

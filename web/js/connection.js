@@ -69,6 +69,7 @@ export class PondConnection {
     ws.onopen = () => {
       const hello = { type: 'hello', version: PROTOCOL_VERSION, view: this.prefs.view, fps: this.prefs.fps };
       if (this.prefs.size) hello.size = this.prefs.size;
+      if (this.prefs.camera) hello.camera = this.prefs.camera;
       if (this.token) hello.token = this.token;
       ws.send(JSON.stringify(hello));
     };
@@ -126,7 +127,7 @@ export class PondConnection {
   send(msg) {
     if (!this.live) return false;
     if (msg.type === 'view') {
-      for (const k of ['view', 'fps', 'size']) if (msg[k] !== undefined) this.prefs[k] = msg[k];
+      for (const k of ['view', 'fps', 'size', 'camera']) if (msg[k] !== undefined) this.prefs[k] = msg[k];
     }
     this.ws.send(JSON.stringify(msg));
     return true;

@@ -37,7 +37,7 @@ export const SCENE_CONTROLS = [
 export const VIEW_CONTROLS = [
   {
     group: 'View', path: 'view', label: 'Show', kind: 'select', target: 'view',
-    options: [{ value: 'caustics', label: 'caustic floor' }, { value: 'height', label: 'heightfield' }],
+    options: [{ value: 'caustics', label: 'caustic floor' }, { value: 'height', label: 'heightfield' }, { value: 'scene', label: '3D view' }],
   },
   { group: 'View', path: 'fps', label: 'Frame rate', kind: 'range', min: 1, max: 60, step: 1, unit: 'fps', target: 'view' },
 ];

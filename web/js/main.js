@@ -8,12 +8,13 @@ import { PointerInput, LatencyMeter } from './pointer.js';
 import { Controls } from './controls.js';
 import { FpsMeter, PassChart, describePlan } from './stats.js';
 import { fmt } from './protocol.js';
+import { OrbitInput, DEFAULT_CAMERA } from './orbit.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
 const pondName = params.get('pond') || 'default';
 const token = params.get('token') || undefined;
-const initialView = params.get('view') === 'height' ? 'height' : 'caustics';
+const initialView = ['height', 'scene'].includes(params.get('view')) ? params.get('view') : 'caustics';
 const initialFps = Math.min(60, Math.max(1, Number(params.get('fps')) || 30));
 
 $('pond-name').textContent = pondName;
@@ -29,6 +30,7 @@ const state = {
   errors: [], // every server error, newest last
   stats: null,
   paused: false,
+  view: initialView,
 };
 
 const latency = new LatencyMeter();
@@ -49,7 +51,7 @@ const frames = new FrameView($('view'), {
 
 const controls = new Controls($('control-form'), {
   sendScene: (scene) => conn.send({ type: 'scene', scene }),
-  sendView: (v) => conn.send({ type: 'view', ...v }),
+  sendView: (v) => setView(v),
 });
 controls.setView({ view: initialView, fps: initialFps });
 controls.setEnabled(false);
@@ -60,7 +62,40 @@ function sendImpulse(x, y, strength) {
   return conn.send(msg);
 }
 
-const pointer = new PointerInput($('view'), { send: ({ x, y }) => sendImpulse(x, y), trailHz: 20, marker: $('marker') });
+// In the 3D view a drag orbits the camera instead of dropping pebbles.
+const pointer = new PointerInput($('view'), {
+  send: ({ x, y }) => state.view !== 'scene' && sendImpulse(x, y),
+  trailHz: 20,
+  marker: $('marker'),
+});
+const orbit = new OrbitInput($('view'), {
+  send: (camera) => conn.send({ type: 'view', view: 'scene', camera }),
+});
+
+const HINTS = {
+  floor: 'Click or tap to drop a pebble · drag for a trail · everyone in this pond sees the same water.',
+  scene: 'Drag to orbit · wheel to zoom · the 3D view is yours alone; the water is everyone\'s.',
+};
+// The one place the view changes: the select, the 3D toggle, the hello.
+function setView(v, { send = true } = {}) {
+  if (v.view) {
+    state.view = v.view;
+    const scene = v.view === 'scene';
+    orbit.enabled = scene;
+    $('view-3d').setAttribute('aria-pressed', String(scene));
+    $('cutaway-label').hidden = !scene;
+    $('hint').textContent = scene ? HINTS.scene : HINTS.floor;
+    controls.setView({ view: v.view });
+  }
+  if (v.camera) orbit.camera = { ...orbit.camera, ...v.camera };
+  if (!send) return true;
+  const msg = { type: 'view', ...v };
+  if (state.view === 'scene') msg.camera = orbit.camera;
+  return conn.send(msg);
+}
+setView({ view: initialView }, { send: false });
+$('view-3d').addEventListener('click', () => setView({ view: state.view === 'scene' ? 'caustics' : 'scene' }));
+$('cutaway').addEventListener('change', (e) => setView({ camera: { cutaway: e.target.checked } }));
 
 // --- connection state ------------------------------------------------------
 let countdown = null;
@@ -103,7 +138,10 @@ conn.on('hello', (h) => {
   latency.reset();
   controls.setLimits(h.limits);
   controls.setScene(h.scene, { force: true });
-  if (h.view) controls.setView(h.view);
+  if (h.view) {
+    controls.setView(h.view);
+    setView({ view: h.view.view, camera: h.view.camera }, { send: false });
+  }
   const r = h.renderer || {};
   $('renderer').textContent = `renderer ${r.name || '?'} on ${r.backend || '?'} · viewer ${h.viewer}`;
   if (state.paused) conn.send({ type: 'pause' });
@@ -211,6 +249,7 @@ window.pond = {
   frames,
   latency,
   pointer,
+  orbit,
   controls,
   fps: () => fps.value(),
   impulse: sendImpulse,

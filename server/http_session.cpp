@@ -2,6 +2,8 @@
 // WebSocket upgrade (see http_session.h and proto/openapi.yaml).
 #include "http_session.h"
 
+#include "scene_view.h"
+
 #include "log.h"
 #include "metrics.h"
 #include "websocket_session.h"
@@ -115,6 +117,7 @@ http::status status_of(const std::string& code) {
 
 struct rest_result {
     frame f;
+    rgb8_image image; // the scene view
     std::string backend, error;
     double render_ms = 0;
 };
@@ -306,7 +309,7 @@ void http_session::handle(request&& req) {
     }
     if (raw_path == "/api/v1/render") {
         if (!allow({http::verb::get, http::verb::post}, "GET, POST") || !authorized()) return;
-        std::string format_s, view_s = "caustics";
+        std::string format_s, view_s = "caustics", size_s;
         auto accept = req[http::field::accept];
         std::string_view acc(accept.data(), accept.size());
         if (acc.find("application/x-npy") != std::string_view::npos) format_s = "npy";
@@ -332,6 +335,13 @@ void http_session::handle(request&& req) {
                 view_s = v.get<std::string>();
                 scene_json.erase("view");
             }
+            if (scene_json.contains("size")) { // the scene view's "WxH"
+                auto& z = scene_json["size"];
+                if (!z.is_string())
+                    return send_error(req, http::status::bad_request, "bad_request", "size: must be a string \"WxH\"", "size");
+                size_s = z.get<std::string>();
+                scene_json.erase("size");
+            }
             if (scene_json.contains("heightfield")) {
                 try {
                     hf = parse_heightfield(scene_json["heightfield"], cfg.limits.rest_max_grid);
@@ -356,6 +366,10 @@ void http_session::handle(request&& req) {
                     view_s = p.value;
                     continue;
                 }
+                if (p.key == "size") {
+                    size_s = p.value;
+                    continue;
+                }
                 std::string key = p.key;
                 for (auto& [a, full] : aliases)
                     if (key == a) key = full;
@@ -376,8 +390,22 @@ void http_session::handle(request&& req) {
         view v;
         if (!parse_view(view_s, v))
             return send_error(req, http::status::bad_request, "bad_request",
-                              "view: must be caustics or height, got '" + view_s.substr(0, 40) + "'", "view");
-        return rest_render(req, std::move(scene_json), fmt, v, std::move(hf));
+                              "view: must be caustics, height or scene, got '" + view_s.substr(0, 40) + "'", "view");
+        if (std::string e = view_format_error(v, fmt); !e.empty())
+            return send_error(req, http::status::bad_request, "bad_request", e, "format");
+        view_size vs;
+        if (!size_s.empty()) {
+            int w = 0, h = 0;
+            char x = 0, extra = 0;
+            if (std::sscanf(size_s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < min_view_side ||
+                h < min_view_side || w > max_view_side || h > max_view_side)
+                return send_error(req, http::status::bad_request, "bad_request",
+                                  "size: must be WxH, each in [" + std::to_string(min_view_side) + ", " +
+                                      std::to_string(max_view_side) + "], got '" + size_s.substr(0, 40) + "'",
+                                  "size");
+            vs = {w, h};
+        }
+        return rest_render(req, std::move(scene_json), fmt, v, std::move(hf), vs);
     }
     if (raw_path.starts_with("/api/v1/ponds")) {
         std::string rest(raw_path.substr(13));
@@ -433,7 +461,7 @@ void http_session::handle(request&& req) {
 }
 
 void http_session::rest_render(const request& req, nlohmann::json scene_json, format fmt, view v,
-                               std::optional<field> heightfield) {
+                               std::optional<field> heightfield, view_size vs) {
     const auto& lim = state_->cfg.limits;
     scene s;
     try {
@@ -454,7 +482,7 @@ void http_session::rest_render(const request& req, nlohmann::json scene_json, fo
     auto hf = std::make_shared<std::optional<field>>(std::move(heightfield));
     unsigned version = req.version();
     bool keep_alive = req.keep_alive();
-    bool queued = state_->render->submit([self = shared_from_this(), s = std::move(s), hf, work, fmt, v, version,
+    bool queued = state_->render->submit([self = shared_from_this(), s = std::move(s), hf, work, fmt, v, vs, version,
                                           keep_alive](backend& b) {
         auto r = std::make_shared<rest_result>();
         auto t0 = std::chrono::steady_clock::now();
@@ -463,6 +491,7 @@ void http_session::rest_render(const request& req, nlohmann::json scene_json, fo
             rq.s = s;
             if (*hf) rq.heightfield = &**hf;
             r->f = b.render(rq);
+            if (v == view::scene) r->image = render_scene_view(b, r->f, s, s.camera, vs);
             r->backend = b.name();
         } catch (const std::exception& e) {
             r->error = e.what();
@@ -481,7 +510,8 @@ void http_session::rest_render(const request& req, nlohmann::json scene_json, fo
             int n = f.e.n;
             response res{http::status::ok, version};
             try {
-                res.body() = encode_view(f, v, fmt); // what `pond render` writes for the same scene
+                // What `pond render` writes for the same scene.
+                res.body() = v == view::scene ? encode_image(r->image, fmt) : encode_view(f, v, fmt);
                 res.set(http::field::content_type, std::string(content_type(fmt)));
             } catch (const std::exception& e) {
                 return self->send_error(like, http::status::internal_server_error, "encode_failed",

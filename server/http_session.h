@@ -40,7 +40,7 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     void on_drain(beast::error_code ec, std::size_t bytes);
 
     void rest_render(const request& req, nlohmann::json scene_json, format fmt, view v,
-                     std::optional<field> heightfield);
+                     std::optional<field> heightfield, view_size vs = {});
     void send_error(const request& req, beast::http::status st, const std::string& code,
                     const std::string& message, const std::string& field);
     void send_json(const request& req, beast::http::status st, const nlohmann::json& j);

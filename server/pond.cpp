@@ -2,6 +2,8 @@
 // thread and the registry of ponds (see pond.h).
 #include "pond.h"
 
+#include "scene_view.h"
+
 #include "core/heightfield.h"
 #include "log.h"
 #include "metrics.h"
@@ -96,7 +98,9 @@ void pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
         std::lock_guard lk(mu_);
         auto it = viewers_.find(viewer);
         if (it == viewers_.end()) return;
-        bool new_look = it->second.prefs.v != p.v || it->second.prefs.size != p.size;
+        bool new_look = it->second.prefs.v != p.v || it->second.prefs.size != p.size ||
+                        (p.camera && (!it->second.prefs.camera ||
+                                      to_json(*p.camera) != to_json(*it->second.prefs.camera)));
         it->second.prefs = p;
         if (new_look || !p.paused) it->second.last_frame = 0; // send the current frame again
     }
@@ -234,9 +238,26 @@ nlohmann::json pond::summary(bool with_scene) const {
     return j;
 }
 
-shared_msg pond::encode(const frame& f, view v, int size, const nlohmann::json& meta,
-                        const std::string& backend) {
+shared_msg pond::encode(backend& b, const frame& f, view v, int size, const camera_desc& cam,
+                        const nlohmann::json& meta) {
     auto t0 = steady_clock::now();
+    const std::string backend = b.name();
+    if (v == view::scene) {
+        // The 3D view: the GL pass on the frame still on the GPU, or the CPU tracer.
+        view_size vs;
+        if (size) vs = {size, std::max(min_view_side, size * 3 / 4)};
+        rgb8_image img = render_scene_view(b, f, last_scene_, cam, vs);
+        nlohmann::json m = meta;
+        m["width"] = img.width;
+        m["height"] = img.height;
+        m["format"] = "png";
+        m["view"] = "scene";
+        m["backend"] = backend;
+        m["camera"] = to_json(cam);
+        auto out = std::make_shared<const std::string>(pack_frame(m, encode_image(img, format::png)));
+        server_metrics().frame_encoded(ms_since(t0));
+        return out;
+    }
     if (v == view::height && f.h.empty()) v = view::caustics;
     const field& src = v == view::height ? f.h : f.e;
     std::string png;
@@ -299,6 +320,7 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
             render_request rq;
             rq.s = std::move(snap);
             f = b.render(rq);
+            last_scene_ = rq.s;
         } catch (const std::exception& e) {
             log_line("error: pond " + name_ + ": render failed: " + e.what());
             server_metrics().error("render_failed");
@@ -339,7 +361,7 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
     if (!last_frame_) return;
 
     // Hand the frame to every viewer that has not got it and may have it now.
-    std::map<std::pair<int, int>, std::vector<std::shared_ptr<viewer_sink>>> groups;
+    std::map<look, std::pair<camera_desc, std::vector<std::shared_ptr<viewer_sink>>>> groups;
     for (auto& [id, v] : viewers_) {
         if (v.prefs.paused || v.last_frame >= frame_no_) continue;
         bool fresh = v.impulse_epoch < frame_impulse_epoch_; // a frame with a new impulse goes at once
@@ -355,8 +377,12 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
             sink->frame_skipped();
             continue;
         }
-        int size = v.prefs.size ? v.prefs.size : last_frame_->e.n;
-        groups[{static_cast<int>(v.prefs.v), size}].push_back(std::move(sink));
+        int size = v.prefs.size ? v.prefs.size : v.prefs.v == view::scene ? 0 : last_frame_->e.n;
+        camera_desc cam = v.prefs.camera ? *v.prefs.camera : last_scene_.camera;
+        std::string cam_key = v.prefs.v == view::scene ? to_json(cam).dump() : std::string();
+        auto& g = groups[{static_cast<int>(v.prefs.v), size, cam_key}];
+        g.first = cam;
+        g.second.push_back(std::move(sink));
         v.last_frame = frame_no_;
         v.last_sent = now;
         v.impulse_epoch = frame_impulse_epoch_;
@@ -365,10 +391,20 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
     std::uint64_t frame_no = frame_no_;
     lk.unlock();
 
-    for (auto& [key, sinks] : groups) {
+    for (auto& [key, group] : groups) {
         auto& msg = cache_[key];
-        if (!msg) msg = encode(*last_frame_, static_cast<view>(key.first), key.second, last_meta_, b.name());
-        for (auto& s : sinks) s->deliver_frame(msg, frame_no);
+        if (!msg) {
+            try {
+                msg = encode(b, *last_frame_, static_cast<view>(std::get<0>(key)), std::get<1>(key), group.first,
+                             last_meta_);
+            } catch (const std::exception& e) {
+                log_line("error: pond " + name_ + ": encode failed: " + e.what());
+                server_metrics().error("encode_failed");
+                cache_.erase(key);
+                continue;
+            }
+        }
+        for (auto& s : group.second) s->deliver_frame(msg, frame_no);
     }
 }
 

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace pond {
@@ -42,7 +43,8 @@ class viewer_sink {
 
 struct viewer_prefs {
     view v = view::caustics;
-    int size = 0; // 0: the pond's grid
+    int size = 0; // 0: the pond's grid (scene view: 0 is 512 x 384, else size x 3/4 size)
+    std::optional<camera_desc> camera; // the scene view's; unset: the pond scene's camera
     int fps = 30;
     bool paused = false;
 };
@@ -87,7 +89,8 @@ class pond {
     };
     double pond_time_locked(steady_clock::time_point now) const;
     void prune_locked(double t);
-    shared_msg encode(const frame& f, view v, int size, const nlohmann::json& meta, const std::string& backend);
+    shared_msg encode(backend& b, const frame& f, view v, int size, const camera_desc& cam,
+                      const nlohmann::json& meta);
 
     const std::string name_;
     const server_limits lim_;
@@ -113,7 +116,9 @@ class pond {
     nlohmann::json last_meta_;
     bool last_flat_ = false;
     std::uint64_t frame_impulse_epoch_ = 0;
-    std::map<std::pair<int, int>, shared_msg> cache_; // (view, size) -> message of frame_no_
+    scene last_scene_; // the scene of last_frame_ (the scene view needs its geometry)
+    using look = std::tuple<int, int, std::string>; // view, size, camera (scene view only)
+    std::map<look, shared_msg> cache_; // -> message of frame_no_
     std::string backend_name_;
 
     std::atomic<double> render_ms_{0};

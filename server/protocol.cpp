@@ -64,7 +64,15 @@ view_request parse_view_fields(const nlohmann::json& j, int max_fps) {
         const auto& v = j.at("view");
         if (v == "caustics") r.v = view::caustics;
         else if (v == "height") r.v = view::height;
-        else bad("view", "must be \"caustics\" or \"height\", got " + shown(v));
+        else if (v == "scene") r.v = view::scene;
+        else bad("view", "must be \"caustics\", \"height\" or \"scene\", got " + shown(v));
+    }
+    if (j.contains("camera")) {
+        try {
+            r.camera = parse_camera(j.at("camera"));
+        } catch (const scene_error& e) {
+            bad(e.path(), e.reason());
+        }
     }
     if (j.contains("size")) r.size = int_in(j, "size", min_view_size, max_view_size);
     if (j.contains("fps")) r.fps = int_in(j, "fps", 1, max_fps);
@@ -101,7 +109,7 @@ client_message parse_client_message(std::string_view text, int max_fps) {
     client_message m;
     if (type == "hello") {
         m.type = client_type::hello;
-        only_keys(j, {"type", "version", "token", "view", "size", "fps"});
+        only_keys(j, {"type", "version", "token", "view", "size", "fps", "camera"});
         if (!j.contains("version")) bad("version", "is required");
         if (j.at("version") != protocol_version)
             throw proto_error("unsupported_version", "version",
@@ -122,7 +130,7 @@ client_message parse_client_message(std::string_view text, int max_fps) {
         m.scene_patch = j.at("scene");
     } else if (type == "view") {
         m.type = client_type::view;
-        only_keys(j, {"type", "view", "size", "fps"});
+        only_keys(j, {"type", "view", "size", "fps", "camera"});
         m.view = parse_view_fields(j, max_fps);
     } else if (type == "ack") {
         m.type = client_type::ack;

@@ -39,6 +39,7 @@ enum class client_type { hello, impulse, scene, view, ack, pause, resume };
 
 struct view_request {
     std::optional<view> v;
+    std::optional<camera_desc> camera; // the scene view's camera (on top of the default camera)
     std::optional<int> size;
     std::optional<int> fps;
 };

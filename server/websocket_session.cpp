@@ -133,6 +133,7 @@ void websocket_session::handle(std::string_view text) {
             if (m.view.v) prefs_.v = *m.view.v;
             if (m.view.size) prefs_.size = *m.view.size;
             if (m.view.fps) prefs_.fps = *m.view.fps;
+            if (m.view.camera) prefs_.camera = *m.view.camera;
             pond_->update_viewer(viewer_id_, prefs_);
             return;
         case client_type::ack:
@@ -169,6 +170,7 @@ void websocket_session::on_hello(const client_message& m) {
     if (m.view.v) prefs_.v = *m.view.v;
     if (m.view.size) prefs_.size = *m.view.size;
     if (m.view.fps) prefs_.fps = *m.view.fps;
+    if (m.view.camera) prefs_.camera = *m.view.camera;
     viewer_id_ = state_->next_viewer++;
     pond_ = state_->ponds->get_or_create(pond_name_);
     joined_ = true;
@@ -179,6 +181,7 @@ void websocket_session::on_hello(const client_message& m) {
     hello["viewer"] = viewer_id_;
     hello["renderer"] = {{"backend", state_->render->backend_name()}, {"name", state_->render->renderer_name()}};
     hello["view"] = {{"view", std::string(to_string(prefs_.v))}, {"size", prefs_.size}, {"fps", prefs_.fps}};
+    if (prefs_.camera) hello["view"]["camera"] = to_json(*prefs_.camera);
     hello["limits"] = {{"max_message_bytes", lim.ws_max_message}, {"impulses_per_second", lim.impulse_rate},
                        {"max_fps", lim.max_fps}, {"size", {min_view_size, max_view_size}},
                        {"live_max_grid", lim.live_max_grid}, {"max_pond_impulses", lim.max_pond_impulses},

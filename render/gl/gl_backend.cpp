@@ -54,7 +54,7 @@ struct gl_backend::impl {
     // The scene view: the frame number whose E and h are in res.e and res.h
     // (0: none), and the view's own uploads and output.
     std::uint64_t serial = 0, resident = 0;
-    gl::texture view_h;
+    gl::texture view_h, view_floor;
     gl::buffer view_e, view_out;
 
     impl() {
@@ -343,7 +343,7 @@ rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const c
         if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
     }
     gl::run_tonemap(m.res, n, p, *e);
-    gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_out);
+    gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_floor, m.view_out);
     std::vector<std::uint32_t> rgba(static_cast<std::size_t>(v.width) * v.height);
     m.view_out.read(rgba.data(), rgba.size() * sizeof(std::uint32_t));
     gl::check_gl("the scene view");

@@ -12,7 +12,16 @@ void set3(const program& p, const char* u, const std::array<double, 3>& v) {
 } // namespace
 
 void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, const buffer& floor_rgb,
-                    buffer& out) {
+                    texture& floor, buffer& out) {
+    // The tone map's packed RGB8 is an RGB image already: unpack it into a texture.
+    glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT);
+    floor.ensure(h.n(), GL_RGBA8);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, floor_rgb.id());
+    glBindTexture(GL_TEXTURE_2D, floor.id());
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, h.n(), h.n(), GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     out.ensure(static_cast<std::size_t>(v.width) * v.height * 4);
     const program& p = r.programs.get("scene_view");
     p.use();
@@ -39,7 +48,7 @@ void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, cons
     p.set("extinction", static_cast<float>(v.extinction));
     p.set("max_steps", v.max_steps);
     h.bind_sampler(0);
-    floor_rgb.bind(GL_SHADER_STORAGE_BUFFER, 1);
+    floor.bind_sampler(1);
     out.bind(GL_SHADER_STORAGE_BUFFER, 2);
     p.dispatch(v.width, v.height);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);

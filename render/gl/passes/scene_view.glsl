@@ -1,13 +1,15 @@
 // scene_view.glsl: the scene view (render/core/view.h), one invocation per
 // output pixel: the eye ray marched to the heightfield h_tex, Snell and
 // Fresnel at the surface, the floor textured with the tone-mapped caustics
-// (the packed RGB8 the tone map pass leaves in floor_buf), walls, deck, sky.
+// (floor_tex, RGBA8: the tone map pass's RGB8 copied into a texture), walls,
+// deck, sky. Bilinear lookups gather their four texels in one call
+// (textureGather) and weigh them as the CPU does.
 // It follows render/core/view.cpp line by line; the GL tests hold the two
 // together.
 layout(local_size_x = 8, local_size_y = 8) in;
 
 layout(binding = 0) uniform sampler2D h_tex;
-layout(std430, binding = 1) readonly buffer floor_buf { uint floor_rgb[]; }; // packed RGB8, N x N
+layout(binding = 1) uniform sampler2D floor_tex; // RGBA8, N x N
 layout(std430, binding = 2) writeonly buffer out_buf { uint px[]; };       // RGBA8 per pixel
 
 uniform ivec2 size;
@@ -42,28 +44,24 @@ float height(float x, float y) {
     if (n == 1) return hfetch(0, 0);
     ivec2 ij; vec2 f;
     cell(x, y, ij, f);
-    float h00 = hfetch(ij.x, ij.y), h10 = hfetch(ij.x + 1, ij.y);
-    float h01 = hfetch(ij.x, ij.y + 1), h11 = hfetch(ij.x + 1, ij.y + 1);
+    // The 2 x 2 texels about (i0 + 1, j0 + 1): x (i0, j1), y (i1, j1), z (i1, j0), w (i0, j0).
+    vec4 g = textureGather(h_tex, vec2(ij + 1) / float(n), 0);
+    float h00 = g.w, h10 = g.z, h01 = g.x, h11 = g.y;
     float a = h00 + f.x * (h10 - h00);
     float b = h01 + f.x * (h11 - h01);
     return a + f.y * (b - a);
 }
 
-vec3 texel(int i, int j) {
-    int o = 3 * (j * n + i);
-    uint r = (floor_rgb[o >> 2] >> (8 * (o & 3))) & 0xffu;
-    uint g = (floor_rgb[(o + 1) >> 2] >> (8 * ((o + 1) & 3))) & 0xffu;
-    uint b = (floor_rgb[(o + 2) >> 2] >> (8 * ((o + 2) & 3))) & 0xffu;
-    return vec3(float(r), float(g), float(b)) / 255.0;
-}
-
 vec3 floor_at(float x, float y) {
-    if (n == 1) return texel(0, 0);
+    if (n == 1) return texelFetch(floor_tex, ivec2(0, 0), 0).rgb;
     ivec2 ij; vec2 f;
     cell(x, y, ij, f);
-    vec3 a = mix(texel(ij.x, ij.y), texel(ij.x + 1, ij.y), f.x);
-    vec3 b = mix(texel(ij.x, ij.y + 1), texel(ij.x + 1, ij.y + 1), f.x);
-    return mix(a, b, f.y);
+    vec2 p = vec2(ij + 1) / float(n);
+    vec4 r = textureGather(floor_tex, p, 0), g = textureGather(floor_tex, p, 1), b = textureGather(floor_tex, p, 2);
+    vec3 t00 = vec3(r.w, g.w, b.w), t10 = vec3(r.z, g.z, b.z), t01 = vec3(r.x, g.x, b.x), t11 = vec3(r.y, g.y, b.y);
+    vec3 a = mix(t00, t10, f.x);
+    vec3 c = mix(t01, t11, f.x);
+    return mix(a, c, f.y);
 }
 
 vec3 sky(vec3 d) {

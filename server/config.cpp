@@ -106,7 +106,8 @@ void apply_file(server_config& c, const std::string& path) {
                                               "live_max_grid", "max_viewers", "impulse_rate",
                                               "max_pond_impulses", "max_fps", "default_fps",
                                               "rest_queue", "rest_threads", "error_burst", "error_window_s",
-                                              "pond_linger_s", "shutdown_grace_s"};
+                                              "pond_linger_s", "shutdown_grace_s", "http_timeout_s",
+                                              "ws_idle_timeout_s"};
                 bool ok = false;
                 for (auto* kk : known) ok = ok || lk == kk;
                 if (!ok) fail(lw + "." + lk, "unknown key");
@@ -127,6 +128,8 @@ void apply_file(server_config& c, const std::string& path) {
             read_num(v, "error_window_s", l.error_window_s, 0.1, 3600, lw);
             read_num(v, "pond_linger_s", l.pond_linger_s, 0, 86400, lw);
             read_num(v, "shutdown_grace_s", l.shutdown_grace_s, 0.1, 60, lw);
+            read_num(v, "http_timeout_s", l.http_timeout_s, 0.1, 3600, lw);
+            read_num(v, "ws_idle_timeout_s", l.ws_idle_timeout_s, 0.2, 86400, lw);
         } else fail(w, "unknown key");
     }
 }

@@ -24,7 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr auto io_timeout = std::chrono::seconds(30);
 constexpr std::size_t max_static_file = 64u << 20;
 
 bool quiet(const beast::error_code& ec) {
@@ -42,6 +41,7 @@ struct query_param {
     std::string key, value;
 };
 
+// False on a malformed escape, or a key or value that is not UTF-8 once decoded.
 bool parse_query(std::string_view q, std::vector<query_param>& out) {
     while (!q.empty()) {
         auto amp = q.find('&');
@@ -52,6 +52,7 @@ bool parse_query(std::string_view q, std::vector<query_param>& out) {
         query_param p;
         if (!percent_decode(item.substr(0, eq), p.key, true)) return false;
         if (eq != std::string_view::npos && !percent_decode(item.substr(eq + 1), p.value, true)) return false;
+        if (!valid_utf8(p.key) || !valid_utf8(p.value)) return false;
         out.push_back(std::move(p));
     }
     return true;
@@ -124,6 +125,11 @@ struct rest_result {
 
 } // namespace
 
+std::chrono::steady_clock::duration http_session::io_timeout() const {
+    return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(state_->cfg.limits.http_timeout_s));
+}
+
 http_session::http_session(tcp::socket&& socket, std::shared_ptr<server_state> state)
     : stream_(std::move(socket)), state_(std::move(state)) {
     beast::error_code ec;
@@ -150,7 +156,7 @@ void http_session::do_read() {
     parser_.emplace();
     parser_->body_limit(state_->cfg.limits.rest_max_body);
     parser_->header_limit(16 * 1024);
-    stream_.expires_after(io_timeout);
+    stream_.expires_after(io_timeout());
     http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&http_session::on_read, shared_from_this()));
 }
 
@@ -192,7 +198,7 @@ void http_session::send(response&& res) {
     if (stopping_) res.keep_alive(false);
     res.prepare_payload();
     res_ = std::make_shared<response>(std::move(res));
-    stream_.expires_after(io_timeout);
+    stream_.expires_after(io_timeout());
     http::async_write(stream_, *res_,
                       beast::bind_front_handler(&http_session::on_write, shared_from_this(), res_->need_eof()));
 }
@@ -247,13 +253,32 @@ void http_session::send_error(const request& req, http::status st, const std::st
 }
 
 void http_session::handle(request&& req) {
+    // Defence in depth: whatever a request makes throw, it gets a 500 and the
+    // server keeps serving (an exception leaving an Asio handler ends the
+    // network thread's run(); see also run_server).
+    unsigned version = req.version();
+    try {
+        route(std::move(req));
+    } catch (const std::exception& e) {
+        log_line("error: http " + peer_ + ": internal error: " + clip_utf8(e.what(), 200));
+        if (res_ || !stream_.socket().is_open()) return; // answered (or upgraded) already
+        request like;
+        like.version(version);
+        like.keep_alive(false);
+        stopping_ = true;
+        send_error(like, http::status::internal_server_error, "internal_error",
+                   "server: internal error while answering this request", "");
+    }
+}
+
+void http_session::route(request&& req) {
     std::string_view target(req.target().data(), req.target().size());
     auto qm = target.find('?');
     std::string_view raw_path = target.substr(0, qm);
     std::string_view raw_query = qm == std::string_view::npos ? std::string_view{} : target.substr(qm + 1);
     std::vector<query_param> query;
     if (!parse_query(raw_query, query))
-        return send_error(req, http::status::bad_request, "bad_request", "query: malformed percent escape", "query");
+        return send_error(req, http::status::bad_request, "bad_request", "query: malformed percent escape or not UTF-8", "query");
     const auto method = req.method();
     const auto& cfg = state_->cfg;
 
@@ -316,9 +341,11 @@ void http_session::handle(request&& req) {
         nlohmann::json scene_json = nlohmann::json::object();
         std::optional<field> hf;
         if (method == http::verb::post) {
-            scene_json = nlohmann::json::parse(req.body(), nullptr, false);
-            if (scene_json.is_discarded())
-                return send_error(req, http::status::bad_request, "bad_json", "body: not valid JSON", "body");
+            try {
+                scene_json = parse_client_json(req.body(), "body", "body");
+            } catch (const proto_error& e) {
+                return send_error(req, http::status::bad_request, e.code(), e.what(), e.field());
+            }
             if (!scene_json.is_object())
                 return send_error(req, http::status::bad_request, "bad_request", "body: must be a JSON object (a scene)", "body");
             if (scene_json.contains("format")) {
@@ -386,11 +413,11 @@ void http_session::handle(request&& req) {
         format fmt;
         if (!parse_format(format_s, fmt))
             return send_error(req, http::status::bad_request, "bad_request",
-                              "format: must be png, png16 or npy, got '" + format_s.substr(0, 40) + "'", "format");
+                              "format: must be png, png16 or npy, got '" + clip_utf8(format_s, 40) + "'", "format");
         view v;
         if (!parse_view(view_s, v))
             return send_error(req, http::status::bad_request, "bad_request",
-                              "view: must be caustics, height or scene, got '" + view_s.substr(0, 40) + "'", "view");
+                              "view: must be caustics, height or scene, got '" + clip_utf8(view_s, 40) + "'", "view");
         if (std::string e = view_format_error(v, fmt); !e.empty())
             return send_error(req, http::status::bad_request, "bad_request", e, "format");
         view_size vs;
@@ -401,7 +428,7 @@ void http_session::handle(request&& req) {
                 h < min_view_side || w > max_view_side || h > max_view_side)
                 return send_error(req, http::status::bad_request, "bad_request",
                                   "size: must be WxH, each in [" + std::to_string(min_view_side) + ", " +
-                                      std::to_string(max_view_side) + "], got '" + size_s.substr(0, 40) + "'",
+                                      std::to_string(max_view_side) + "], got '" + clip_utf8(size_s, 40) + "'",
                                   "size");
             vs = {w, h};
         }
@@ -443,8 +470,13 @@ void http_session::handle(request&& req) {
                               "impulse: more than " + std::to_string(static_cast<int>(cfg.limits.impulse_rate)) +
                                   " impulses per second",
                               "");
-        auto j = nlohmann::json::parse(req.body(), nullptr, false);
-        if (j.is_discarded() || !j.is_object())
+        nlohmann::json j;
+        try {
+            j = parse_client_json(req.body(), "body", "body");
+        } catch (const proto_error& e) {
+            return send_error(req, http::status::bad_request, e.code(), e.what(), e.field());
+        }
+        if (!j.is_object())
             return send_error(req, http::status::bad_request, "bad_json", "body: must be a JSON object", "body");
         auto p = state_->ponds->find(name);
         if (!p) return send_error(req, http::status::not_found, "not_found", "pond: no pond named '" + name + "'", "pond");
@@ -582,7 +614,7 @@ void http_session::serve_static(const request& req, const std::string& raw_path)
         server_metrics().rest_response(200);
         res.set(http::field::server, "pond");
         res_ = std::make_shared<response>(std::move(res));
-        stream_.expires_after(io_timeout);
+        stream_.expires_after(io_timeout());
         return http::async_write(stream_, *res_,
                                  beast::bind_front_handler(&http_session::on_write, shared_from_this(), res_->need_eof()));
     }
@@ -599,15 +631,16 @@ void http_session::upgrade(request&& req) {
     auto origin = req[http::field::origin];
     auto host = req[http::field::host];
     if (!origin_allowed(cfg, std::string_view(origin.data(), origin.size()), std::string_view(host.data(), host.size()))) {
-        log_line("websocket from " + peer_ + " refused: Origin " + std::string(origin) + " not allowed");
-        return send_error(req, http::status::forbidden, "forbidden_origin",
-                          "Origin: '" + std::string(origin).substr(0, 100) + "' is not allowed", "Origin");
+        std::string o = clip_utf8(std::string_view(origin.data(), origin.size()), 100);
+        log_line("websocket from " + peer_ + " refused: Origin " + o + " not allowed");
+        return send_error(req, http::status::forbidden, "forbidden_origin", "Origin: '" + o + "' is not allowed",
+                          "Origin");
     }
     std::string_view target(req.target().data(), req.target().size());
     auto qm = target.find('?');
     std::vector<query_param> query;
     if (qm != std::string_view::npos && !parse_query(target.substr(qm + 1), query))
-        return send_error(req, http::status::bad_request, "bad_request", "query: malformed percent escape", "query");
+        return send_error(req, http::status::bad_request, "bad_request", "query: malformed percent escape or not UTF-8", "query");
     std::string pond_name = "default", token;
     if (auto* p = find_param(query, "pond")) pond_name = p->value;
     if (auto* t = find_param(query, "token")) token = t->value;

@@ -30,9 +30,11 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     void shutdown() override;
 
   private:
+    std::chrono::steady_clock::duration io_timeout() const; // limits.http_timeout_s
     void do_read();
     void on_read(beast::error_code ec, std::size_t bytes);
-    void handle(request&& req);
+    void handle(request&& req); // route() with a catch-all: 500, the server keeps serving
+    void route(request&& req);
     void upgrade(request&& req);
     void send(response&& res);
     void on_write(bool close, beast::error_code ec, std::size_t bytes);

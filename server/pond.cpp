@@ -35,7 +35,7 @@ void check_pond_name(const std::string& name) {
         ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
     if (!ok)
         throw proto_error("bad_request", "pond",
-                          "pond: must be 1 to 64 of A-Z a-z 0-9 _ - ., got '" + name.substr(0, 80) + "'");
+                          "pond: must be 1 to 64 of A-Z a-z 0-9 _ - ., got '" + clip_utf8(name, 80) + "'");
 }
 
 std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size) {

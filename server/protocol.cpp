@@ -18,10 +18,10 @@ std::string fmt_num(double v) {
     return std::strtod(shortbuf, nullptr) == v ? shortbuf : buf;
 }
 
-std::string shown(const nlohmann::json& v) {
-    std::string s = v.dump();
-    if (s.size() > 40) s = s.substr(0, 37) + "...";
-    return s;
+std::string shown(const nlohmann::json& v) { return shown_json(v); }
+
+std::string dump_safe(const nlohmann::json& j) {
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
@@ -81,6 +81,83 @@ view_request parse_view_fields(const nlohmann::json& j, int max_fps) {
 
 } // namespace
 
+bool json_too_deep(std::string_view text, int max_depth) {
+    int depth = 0;
+    bool in_string = false, escaped = false;
+    for (char c : text) {
+        if (in_string) {
+            if (escaped) escaped = false;
+            else if (c == '\\') escaped = true;
+            else if (c == '"') in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > max_depth) return true;
+        } else if (c == ']' || c == '}') {
+            --depth;
+        }
+    }
+    return false;
+}
+
+nlohmann::json parse_client_json(std::string_view text, const std::string& what, const std::string& field) {
+    if (json_too_deep(text))
+        throw proto_error("bad_json", field,
+                          what + ": JSON nested deeper than " + std::to_string(max_json_depth) + " levels");
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded()) throw proto_error("bad_json", field, what + ": not valid JSON");
+    return j;
+}
+
+bool valid_utf8(std::string_view s) {
+    std::size_t i = 0;
+    while (i < s.size()) {
+        auto c = static_cast<unsigned char>(s[i]);
+        if (c < 0x80) {
+            ++i;
+            continue;
+        }
+        int n;
+        std::uint32_t cp;
+        if ((c & 0xE0) == 0xC0) n = 1, cp = c & 0x1F;
+        else if ((c & 0xF0) == 0xE0) n = 2, cp = c & 0x0F;
+        else if ((c & 0xF8) == 0xF0) n = 3, cp = c & 0x07;
+        else return false;
+        if (i + static_cast<std::size_t>(n) >= s.size()) return false; // truncated sequence
+        for (int k = 1; k <= n; ++k) {
+            auto d = static_cast<unsigned char>(s[i + k]);
+            if ((d & 0xC0) != 0x80) return false;
+            cp = cp << 6 | (d & 0x3F);
+        }
+        static constexpr std::uint32_t min_cp[] = {0, 0x80, 0x800, 0x10000};
+        if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+        i += static_cast<std::size_t>(n) + 1;
+    }
+    return true;
+}
+
+std::string clip_utf8(std::string_view s, std::size_t max) {
+    if (s.size() <= max) return std::string(s);
+    std::size_t n = max >= 3 ? max - 3 : 0;
+    // Back off continuation bytes (10xxxxxx) so that the cut falls before a lead byte.
+    while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+    return std::string(s.substr(0, n)) + "...";
+}
+
+std::string shown_json(const nlohmann::json& v) {
+    if (v.is_array()) return v.empty() ? "an empty array" : "an array of " + std::to_string(v.size());
+    if (v.is_object()) return v.empty() ? "an empty object" : "an object of " + std::to_string(v.size()) + " fields";
+    if (v.is_string()) {
+        // Quote a clipped copy: the cut keeps whole characters, and bytes
+        // that are not UTF-8 become U+FFFD instead of throwing.
+        std::string s = dump_safe(nlohmann::json(clip_utf8(v.get_ref<const std::string&>(), 38)));
+        return s;
+    }
+    if (v.is_number_float() && !std::isfinite(v.get<double>()))
+        return std::isnan(v.get<double>()) ? "NaN" : (v.get<double>() > 0 ? "Infinity" : "-Infinity");
+    return clip_utf8(dump_safe(v), 40);
+}
+
 impulse_request parse_impulse_fields(const nlohmann::json& j,
                                      std::initializer_list<std::string_view> allowed) {
     only_keys(j, {"x", "y", "strength", "tag"}, allowed);
@@ -99,6 +176,9 @@ impulse_request parse_impulse_fields(const nlohmann::json& j,
 }
 
 client_message parse_client_message(std::string_view text, int max_fps) {
+    if (json_too_deep(text))
+        throw proto_error("bad_json", "",
+                          "message: JSON nested deeper than " + std::to_string(max_json_depth) + " levels");
     nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
     if (j.is_discarded()) throw proto_error("bad_json", "", "message is not valid JSON");
     if (!j.is_object()) throw proto_error("bad_request", "", "message must be a JSON object");
@@ -152,13 +232,13 @@ client_message parse_client_message(std::string_view text, int max_fps) {
 std::string ws_error_json(const std::string& code, const std::string& message,
                           const std::string& field) {
     nlohmann::json j = {{"type", "error"}, {"code", code}, {"message", message}, {"field", field}};
-    return j.dump();
+    return dump_safe(j);
 }
 
 std::string rest_error_json(const std::string& code, const std::string& message,
                             const std::string& field) {
     nlohmann::json j = {{"error", {{"code", code}, {"message", message}, {"field", field}}}};
-    return j.dump();
+    return dump_safe(j);
 }
 
 std::string pack_frame(const nlohmann::json& meta, std::string_view png) {

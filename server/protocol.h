@@ -59,6 +59,27 @@ struct client_message {
     std::uint64_t frame = 0;            // ack
 };
 
+// JSON from the network nests at most this deep (arrays and objects): the
+// parser is iterative, but nlohmann's dump() and copies recurse once a level.
+inline constexpr int max_json_depth = 64;
+// True when `text` opens more than `max_depth` arrays/objects at once (a
+// lexical scan that skips strings; it does not validate the JSON).
+bool json_too_deep(std::string_view text, int max_depth = max_json_depth);
+// Parses JSON from a client. Throws proto_error("bad_json", field, ...) when
+// the text is not JSON or nests deeper than max_json_depth; the message names
+// `what` ("body", "message") and the reason.
+nlohmann::json parse_client_json(std::string_view text, const std::string& what, const std::string& field);
+// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at
+// most U+10FFFF).
+bool valid_utf8(std::string_view s);
+// At most `max` bytes of `s`, cut on a UTF-8 character boundary (a lead byte
+// is never separated from its continuation bytes); "..." appended when cut.
+std::string clip_utf8(std::string_view s, std::size_t max);
+// A JSON value for an error message: strings quoted and clipped, numbers as
+// written, arrays and objects by their type ("an array of 3"), never dumped
+// whole (they may nest deeply); never throws on invalid UTF-8.
+std::string shown_json(const nlohmann::json& v);
+
 // Throws proto_error. `max_fps` bounds hello.fps and view.fps.
 client_message parse_client_message(std::string_view text, int max_fps);
 // The impulse fields of an object (a WS impulse or a REST POST body); `allowed`
@@ -66,7 +87,8 @@ client_message parse_client_message(std::string_view text, int max_fps);
 impulse_request parse_impulse_fields(const nlohmann::json& j,
                                      std::initializer_list<std::string_view> allowed = {});
 
-// {"type":"error","code","message","field"}
+// {"type":"error","code","message","field"}; bytes that are not UTF-8 become
+// U+FFFD (the message may quote what the client sent), so these never throw.
 std::string ws_error_json(const std::string& code, const std::string& message,
                           const std::string& field);
 // {"error":{"code","message","field"}}

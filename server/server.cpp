@@ -96,9 +96,21 @@ int run_server(const server_config& cfg) {
     });
     lst->run();
 
+    // An exception that escapes a handler leaves run(); log it and go on
+    // serving (the sessions catch what they can themselves, this is the net).
+    auto run_network = [&] {
+        for (;;) {
+            try {
+                ioc.run();
+                return;
+            } catch (const std::exception& e) {
+                log_line(std::string("error: unhandled exception in a network thread: ") + e.what());
+            }
+        }
+    };
     std::vector<std::thread> pool;
-    for (int i = 1; i < cfg.threads; ++i) pool.emplace_back([&] { ioc.run(); });
-    ioc.run();
+    for (int i = 1; i < cfg.threads; ++i) pool.emplace_back(run_network);
+    run_network();
     for (auto& t : pool) t.join();
     {
         std::lock_guard lk(stop_mu);

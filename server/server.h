@@ -32,6 +32,8 @@ struct server_limits {
     double error_window_s = 10;               // ... within this window close the connection
     double pond_linger_s = 60;                // a pond without viewers lives this long
     double shutdown_grace_s = 4.5;            // SIGTERM: hard stop after this
+    double http_timeout_s = 30;               // a whole HTTP request (or response) must move within this
+    double ws_idle_timeout_s = 300;           // a viewer silent this long (no pong either) is closed
 };
 
 struct server_config {

@@ -52,7 +52,13 @@ websocket_session::~websocket_session() {
 
 void websocket_session::run(http::request<http::string_body> req) {
     session_id_ = state_->add_session(weak_from_this());
-    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    // Beast's suggested server timeouts (handshake 30 s, keep-alive pings),
+    // with the idle time from limits.ws_idle_timeout_s (default 300 s, as suggested):
+    // a half-open viewer that answers no ping is closed after it.
+    auto to = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    to.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(state_->cfg.limits.ws_idle_timeout_s));
+    ws_.set_option(to);
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
         res.set(http::field::server, "pond");
     }));
@@ -95,7 +101,14 @@ void websocket_session::on_read(beast::error_code ec, std::size_t bytes) {
                    "");
     } else {
         auto data = buffer_.data();
-        handle(std::string_view(static_cast<const char*>(data.data()), data.size()));
+        try {
+            handle(std::string_view(static_cast<const char*>(data.data()), data.size()));
+        } catch (const std::exception& e) {
+            // Defence in depth: the viewer gets an error, the server keeps serving.
+            log_line("error: viewer " + std::to_string(viewer_id_) + " (" + peer_ + "): internal error: " +
+                     clip_utf8(e.what(), 200));
+            send_error("internal_error", "server: internal error while handling this message", "");
+        }
     }
     buffer_.consume(buffer_.size());
     if (closing_) return;

@@ -50,6 +50,7 @@ bool parse_query(std::string_view q, std::vector<query_param>& out) {
         query_param p;
         if (!pond::percent_decode(item.substr(0, eq), p.key, true)) return false;
         if (eq != std::string_view::npos && !pond::percent_decode(item.substr(eq + 1), p.value, true)) return false;
+        if (!pond::valid_utf8(p.key) || !pond::valid_utf8(p.value)) return false;
         out.push_back(std::move(p));
     }
     return true;
@@ -98,17 +99,18 @@ std::string base64_encode(std::string_view s) {
 
 // What send_error does with a message: the router answers every refusal so.
 void refuse(const std::string& code, const std::string& message, const std::string& field) {
-    (void)pond::rest_error_json(code, message, field);
+    // It serialises (bytes that are not UTF-8 become U+FFFD) into JSON that parses back.
+    FUZZ_CHECK(!nlohmann::json::parse(pond::rest_error_json(code, message, field), nullptr, false).is_discarded());
 }
 
 // The router's checks of format and view (http_session.cpp, /api/v1/render).
 void format_and_view(const std::string& format_s, const std::string& view_s) {
     pond::format f;
     if (!pond::parse_format(format_s.empty() ? "png" : format_s, f))
-        refuse("bad_request", "format: must be png, png16 or npy, got '" + format_s.substr(0, 40) + "'", "format");
+        refuse("bad_request", "format: must be png, png16 or npy, got '" + pond::clip_utf8(format_s, 40) + "'", "format");
     pond::view v;
     if (!pond::parse_view(view_s, v))
-        refuse("bad_request", "view: must be caustics or height, got '" + view_s.substr(0, 40) + "'", "view");
+        refuse("bad_request", "view: must be caustics or height, got '" + pond::clip_utf8(view_s, 40) + "'", "view");
 }
 
 void scene_of(const nlohmann::json& j) {
@@ -120,9 +122,21 @@ void scene_of(const nlohmann::json& j) {
     }
 }
 
+// The router's body parse (parse_client_json: not JSON, or nested deeper than 64).
+bool body_json(const std::string& body, nlohmann::json& j) {
+    try {
+        j = pond::parse_client_json(body, "body", "body");
+        return true;
+    } catch (const pond::proto_error& e) {
+        FUZZ_CHECK(e.code() == "bad_json");
+        refuse(e.code(), e.what(), e.field());
+        return false;
+    }
+}
+
 void render_post(const std::string& body) {
-    nlohmann::json j = nlohmann::json::parse(body, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) return;
+    nlohmann::json j;
+    if (!body_json(body, j) || !j.is_object()) return;
     std::string format_s, view_s = "caustics";
     for (const char* k : {"format", "view"}) {
         if (!j.contains(k)) continue;
@@ -213,8 +227,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::string rest = raw_path.substr(14);
         if (rest.ends_with("/impulses")) {
             rest.resize(rest.size() - 9);
-            nlohmann::json j = nlohmann::json::parse(req.body(), nullptr, false);
-            if (!j.is_discarded() && j.is_object()) {
+            nlohmann::json j;
+            if (body_json(req.body(), j) && j.is_object()) {
                 try {
                     auto r = pond::parse_impulse_fields(j);
                     FUZZ_CHECK(r.x >= 0 && r.x <= 1 && r.y >= 0 && r.y <= 1);

@@ -20,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const pond::proto_error& e) {
         FUZZ_CHECK(!e.code().empty());
         // The error goes back to the client as JSON: it must serialise.
-        (void)pond::ws_error_json(e.code(), e.what(), e.field());
+        FUZZ_CHECK(!nlohmann::json::parse(pond::ws_error_json(e.code(), e.what(), e.field()), nullptr, false)
+                        .is_discarded());
         return 0;
     }
     switch (m.type) {

@@ -8,7 +8,8 @@ endif()
 find_package(Boost 1.74 REQUIRED)
 add_executable(server_test server_test.cpp)
 target_link_libraries(server_test PRIVATE pond_test_main pond_io Boost::headers Threads::Threads)
-target_compile_definitions(server_test PRIVATE POND_SERVER_BIN="$<TARGET_FILE:pond-server>")
+target_compile_definitions(server_test PRIVATE POND_SERVER_BIN="$<TARGET_FILE:pond-server>"
+                                               POND_FUZZ_REGRESSIONS="${PROJECT_SOURCE_DIR}/tests/fuzz/regressions")
 if(TARGET pond)
   target_compile_definitions(server_test PRIVATE POND_CLI_BIN="$<TARGET_FILE:pond>")
   add_dependencies(server_test pond)
@@ -32,4 +33,16 @@ if(POND_SYSTEM_PYTHON)
                      --server $<TARGET_FILE:pond-server> ${cli_arg} ${t})
     set_tests_properties(server.py.${t} PROPERTIES TIMEOUT 120 LABELS server)
   endforeach()
+  foreach(t viewer_reset_mid_frame half_open_connections slowloris gl_failure_falls_back_to_cpu
+            sigterm_while_streaming restart_viewers_reconnect)
+    add_test(NAME server.fault.${t}
+             COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py
+                     --server $<TARGET_FILE:pond-server> ${t})
+    set_tests_properties(server.fault.${t} PROPERTIES TIMEOUT 120 LABELS "server;fault")
+  endforeach()
+  # Soak and load, bounded for CI: a 10 s baseline and a 60 s load phase (about 90 s in all).
+  add_test(NAME server.soak
+           COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/soak.py
+                   --server $<TARGET_FILE:pond-server> --seconds 60)
+  set_tests_properties(server.soak PROPERTIES TIMEOUT 180 LABELS "server;soak")
 endif()

@@ -20,12 +20,12 @@ import websockets
 class Server:
     """The real server on 127.0.0.1:0; the port comes from its 'listening on' line."""
 
-    def __init__(self, binary, *args, env=None):
+    def __init__(self, binary, *args, env=None, port=0):
         self.binary = binary
         cmd = [binary] if os.path.basename(binary) == "pond-server" else [binary, "serve"]
         e = dict(os.environ)
         e.update(env or {})
-        self.proc = subprocess.Popen(cmd + ["--listen", "127.0.0.1:0", *args], stderr=subprocess.PIPE,
+        self.proc = subprocess.Popen(cmd + ["--listen", f"127.0.0.1:{port}", *args], stderr=subprocess.PIPE,
                                      stdout=subprocess.DEVNULL, env=e, text=True)
         self.log = []
         deadline = time.time() + 20

@@ -12,6 +12,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -19,6 +20,8 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -392,7 +395,8 @@ TEST_CASE("static files: index, MIME types, no path traversal", "[server][static
     CHECK(srv.get("/js/app.js")[http::field::content_type] == "text/javascript; charset=utf-8");
     CHECK(srv.get("/style.css")[http::field::content_type] == "text/css; charset=utf-8");
     CHECK(srv.get("/js/").result() == http::status::not_found);
-    for (std::string t : {"/../secret.txt", "/%2e%2e/secret.txt", "/js/..%2f..%2fsecret.txt", "/%2E%2E%2Fsecret.txt",
+    std::string abs_secret = "/" + (root / "secret.txt").string(); // "//tmp/...": absolute after the first '/'
+    for (std::string t : std::vector<std::string>{abs_secret, "/../secret.txt", "/%2e%2e/secret.txt", "/js/..%2f..%2fsecret.txt", "/%2E%2E%2Fsecret.txt",
                           "/.secret", "/js/%2e%2e%5c..%5csecret.txt", "/%00index.html", "/nothing.html"}) {
         auto r = srv.get(t);
         INFO(t << " -> " << r.result_int() << " " << r.body());
@@ -454,4 +458,316 @@ TEST_CASE("SIGTERM closes viewers with going_away and exits 0 within 5 s", "[ser
         }
     }
     CHECK(c.ws.reason().code == websocket::close_code::going_away);
+}
+
+// ---------------------------------------------------------------------------
+// Hostile input (docs/reliability.md, "Hostile input"): each case against the
+// real server, which must answer it and keep serving.
+
+namespace {
+
+// Raw bytes to the server on a fresh connection; everything it sends back
+// until it closes or `wait` passes without a byte.
+std::string raw_exchange(unsigned short port, const std::string& bytes,
+                         std::chrono::milliseconds wait = std::chrono::milliseconds(3000)) {
+    net::io_context ioc;
+    beast::tcp_stream s(ioc);
+    s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+    beast::error_code ec;
+    net::write(s.socket(), net::buffer(bytes), ec);
+    s.socket().shutdown(tcp::socket::shutdown_send, ec); // the server closes after its answer
+    timeval tv{static_cast<time_t>(wait.count() / 1000), static_cast<suseconds_t>(wait.count() % 1000 * 1000)};
+    setsockopt(s.socket().native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv); // sync reads have no expiry
+    std::string got;
+    char buf[65536];
+    for (;;) {
+        std::size_t n = s.socket().read_some(net::buffer(buf), ec);
+        got.append(buf, n);
+        if (ec) break;
+    }
+    return got;
+}
+
+std::vector<std::filesystem::path> files_in(const std::filesystem::path& dir) {
+    std::vector<std::filesystem::path> out;
+    for (auto& e : std::filesystem::directory_iterator(dir))
+        if (e.is_regular_file() && e.path().filename().string()[0] != '.') out.push_back(e.path());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// The status and JSON error of the first response in raw bytes.
+std::pair<int, json> first_response(const std::string& raw) {
+    auto sp = raw.find(' ');
+    if (raw.rfind("HTTP/1.", 0) != 0 || sp == std::string::npos) return {0, json()};
+    int status = std::stoi(raw.substr(sp + 1, 3));
+    auto body = raw.find("\r\n\r\n");
+    auto cl = raw.find("Content-Length: ");
+    json j;
+    if (body != std::string::npos && cl != std::string::npos && cl < body) {
+        std::size_t n = std::stoul(raw.substr(cl + 16));
+        j = json::parse(raw.substr(body + 4, n), nullptr, false);
+    }
+    return {status, j};
+}
+
+} // namespace
+
+#ifdef POND_FUZZ_REGRESSIONS
+TEST_CASE("the fuzzers' regression inputs, sent to the real server, are answered and it keeps serving",
+          "[server][hostile][fuzz]") {
+    server_process srv({"--backend", "cpu"});
+    // deep-nesting-impulse-x posts to pond "default": make it live.
+    ws_client viewer(srv.port());
+    viewer.send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+    viewer.text("hello");
+    for (auto& f : files_in(std::filesystem::path(POND_FUZZ_REGRESSIONS) / "http_request")) {
+        std::string raw = raw_exchange(srv.port(), read_file(f.string()));
+        auto [status, err] = first_response(raw);
+        INFO(f.filename().string() << " -> " << raw.substr(0, 300));
+        CHECK(status >= 400);
+        CHECK(status < 500);
+        REQUIRE(err.is_object());
+        CHECK(!err["error"]["message"].get<std::string>().empty());
+        if (f.filename().string().starts_with("deep-nesting"))
+            CHECK(err["error"]["message"] == "body: JSON nested deeper than 64 levels");
+        CHECK(srv.get("/livez").result() == http::status::ok);
+    }
+    for (auto& f : files_in(std::filesystem::path(POND_FUZZ_REGRESSIONS) / "ws_message")) {
+        INFO(f.filename().string());
+        viewer.ws.text(true);
+        viewer.ws.write(net::buffer(read_file(f.string())));
+        json e = viewer.text("error");
+        CHECK(e["code"] == "bad_request");
+        CHECK(e["field"] == "view");
+        CHECK(!e["message"].get<std::string>().empty());
+    }
+    viewer.send({{"type", "impulse"}, {"x", 0.5}, {"y", 0.5}});
+    CHECK(viewer.text("impulse")["type"] == "impulse");
+    auto [rc, dt] = srv.stop();
+    CHECK(rc == 0);
+}
+#endif
+
+TEST_CASE("hostile REST input: each gets a 4xx naming the field and the server keeps serving",
+          "[server][hostile][rest]") {
+    server_process srv({"--backend", "cpu"});
+    std::string deep = std::string(100000, '[') + std::string(100000, ']');
+    std::string million = "{\"impulses\":[";
+    for (int i = 0; i < 1000000; ++i) million += i ? ",{\"x\":0,\"y\":0}" : "{\"x\":0,\"y\":0}";
+    million += "]}";
+    std::string many = "{\"impulses\":[";
+    for (int i = 0; i < 20000; ++i) many += i ? ",{\"x\":0,\"y\":0}" : "{\"x\":0,\"y\":0}";
+    many += "]}";
+    struct hostile {
+        std::string what;
+        http::verb verb;
+        std::string target, body;
+        int status;
+        std::string field, message_has;
+    };
+    std::vector<hostile> table = {
+        {"number as a string", http::verb::post, "/api/v1/render", R"({"grid":"256"})", 400, "grid", "integer"},
+        {"number as a string (query)", http::verb::get, "/api/v1/render?grid=abc", "", 400, "grid", ""},
+        {"NaN", http::verb::post, "/api/v1/render", R"({"time":NaN})", 400, "body", "not valid JSON"},
+        {"Infinity", http::verb::post, "/api/v1/render", R"({"time":Infinity})", 400, "body", "not valid JSON"},
+        {"1e308", http::verb::post, "/api/v1/render", R"({"time":1e308})", 400, "time", "1e+308"},
+        {"1e999 (out of double range)", http::verb::post, "/api/v1/render", R"({"time":1e999})", 400, "body",
+         "not valid JSON"},
+        {"nan (query)", http::verb::get, "/api/v1/render?time=nan", "", 400, "time", ""},
+        {"inf (query)", http::verb::get, "/api/v1/render?elevation=inf", "", 400, "light.elevation", ""},
+        {"negative grid", http::verb::post, "/api/v1/render", R"({"grid":-5})", 400, "grid", ""},
+        {"zero grid", http::verb::get, "/api/v1/render?grid=0", "", 400, "grid", ""},
+        {"huge grid", http::verb::post, "/api/v1/render", R"({"grid":1000000000})", 400, "grid", ""},
+        {"huge grid (over the REST limit)", http::verb::get, "/api/v1/render?grid=4096", "", 400, "grid", "2048"},
+        {"impulse x 1e308", http::verb::post, "/api/v1/ponds/default/impulses", R"({"x":1e308,"y":0.5})", 400, "x", ""},
+        {"impulse x as a string", http::verb::post, "/api/v1/ponds/default/impulses", R"({"x":"0.5","y":0.5})", 400,
+         "x", "must be a number"},
+        {"20000 impulses", http::verb::post, "/api/v1/render", many, 400, "impulses", "at most 16384"},
+        {"a million impulses (13 MB)", http::verb::post, "/api/v1/render", million, 413, "body", ""},
+        {"deep nesting", http::verb::post, "/api/v1/render", deep, 400, "body", "nested deeper than 64"},
+        {"deep nesting of a heightfield", http::verb::post, "/api/v1/render",
+         "{\"heightfield\":" + std::string(70, '[') + std::string(70, ']') + "}", 400, "body", "nested deeper"},
+        {"array where a number goes", http::verb::post, "/api/v1/render", R"({"heightfield":[[[[1]]]]})", 400,
+         "heightfield[0][0]", "an array of 1"},
+        {"invalid UTF-8 in the query", http::verb::get, "/api/v1/render?format=%FF", "", 400, "query", "UTF-8"},
+        {"invalid UTF-8 in a JSON string", http::verb::post, "/api/v1/render", "{\"format\":\"\xff\"}", 400, "body",
+         "not valid JSON"},
+        {"a character cut by the 40-byte quote", http::verb::post, "/api/v1/render",
+         "{\"format\":\"" + std::string(36, 'a') + "\xc3\xa9\xc3\xa9\xc3\xa9\xc3\xa9\"}", 400, "format",
+         "'" + std::string(36, 'a') + "...'"},
+        {"invalid UTF-8 pond name", http::verb::get, "/api/v1/ponds/%FF%FE", "", 400, "pond", ""},
+    };
+    // An impulse needs a live pond; viewers keep "default" alive.
+    ws_client viewer(srv.port());
+    viewer.send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+    viewer.text("hello");
+    for (auto& h : table) {
+        auto res = srv.request(h.verb, h.target, h.body);
+        INFO(h.what << ": " << h.target << " -> " << res.result_int() << " " << res.body().substr(0, 300));
+        CHECK(static_cast<int>(res.result_int()) == h.status);
+        auto j = json::parse(res.body(), nullptr, false);
+        REQUIRE(j.is_object());
+        CHECK(j["error"]["field"] == h.field);
+        std::string msg = j["error"]["message"];
+        CHECK(msg.find(h.message_has) != std::string::npos);
+        CHECK(res.body().find("root:") == std::string::npos);
+    }
+    CHECK(srv.get("/livez").result() == http::status::ok);
+    auto ok = srv.get("/api/v1/render?grid=32");
+    CHECK(ok.result() == http::status::ok);
+    auto [rc, dt] = srv.stop();
+    CHECK(rc == 0);
+}
+
+TEST_CASE("hostile WebSocket input: errors or a close with a reason, the server keeps serving",
+          "[server][hostile][ws]") {
+    server_process srv({"--backend", "cpu"});
+    auto join = [&] {
+        auto c = std::make_unique<ws_client>(srv.port(), "/ws?pond=hostile");
+        c->send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+        c->text("hello");
+        return c;
+    };
+    auto c = join();
+    struct hostile {
+        std::string what, text, code, field, message_has;
+    };
+    std::string imp257 = R"({"type":"scene","scene":{"impulses":[)";
+    for (int i = 0; i < 257; ++i) imp257 += i ? ",{\"x\":0,\"y\":0}" : "{\"x\":0,\"y\":0}";
+    imp257 += "]}}";
+    REQUIRE(imp257.size() <= 4096);
+    std::vector<hostile> table = {
+        {"number as a string", R"({"type":"impulse","x":"0.5","y":0.5})", "bad_request", "x", "must be a number"},
+        {"NaN", R"({"type":"impulse","x":NaN,"y":0.5})", "bad_json", "", "not valid JSON"},
+        {"Infinity", R"({"type":"impulse","x":Infinity,"y":0.5})", "bad_json", "", "not valid JSON"},
+        {"1e308", R"({"type":"impulse","x":1e308,"y":0.5})", "bad_request", "x", "1e+308"},
+        {"-1e308 strength", R"({"type":"impulse","x":0.5,"y":0.5,"strength":-1e308})", "bad_request", "strength", ""},
+        {"negative grid", R"({"type":"scene","scene":{"grid":-1}})", "bad_request", "scene.grid", ""},
+        {"huge grid", R"({"type":"scene","scene":{"grid":100000}})", "bad_request", "scene.grid", ""},
+        {"grid as a string", R"({"type":"scene","scene":{"grid":"64"}})", "bad_request", "scene.grid", "integer"},
+        {"257 impulses in one message", imp257, "bad_request", "scene.impulses", "at most 256"},
+        {"deep nesting", std::string(4000, '['), "bad_json", "", "nested deeper than 64"},
+        {"an array where a string goes", R"({"type":"view","view":[[[[]]]]})", "bad_request", "view", "an array"},
+        {"a cut UTF-8 character", "{\"type\":\"view\",\"view\":\"" + std::string(34, 'a') + "\xc3\xa9\xc3\xa9\xc3\xa9\"}",
+         "bad_request", "view", "\"" + std::string(34, 'a') + "...\""},
+        {"5000 bytes (over 4 KiB)", std::string(5000, ' '), "message_too_large", "", "4096"},
+    };
+    for (auto& h : table) {
+        c->ws.text(true);
+        c->ws.write(net::buffer(h.text));
+        json e = c->text("error");
+        INFO(h.what << " -> " << e.dump());
+        CHECK(e["code"] == h.code);
+        CHECK(e["field"] == h.field);
+        CHECK(e["message"].get<std::string>().find(h.message_has) != std::string::npos);
+    }
+    // Binary where text is expected: an error, the connection stays.
+    c->ws.binary(true);
+    c->ws.write(net::buffer(std::string("\x00\x01\x02", 3)));
+    CHECK(c->text("error")["message"] == "message: binary messages are not accepted, send JSON text");
+    c->send({{"type", "impulse"}, {"x", 0.5}, {"y", 0.5}});
+    CHECK(c->text("impulse")["type"] == "impulse");
+
+    // Invalid UTF-8 in a text frame: Beast closes with 1007 (invalid payload).
+    {
+        auto d = join();
+        d->ws.text(true);
+        d->ws.write(net::buffer(std::string("{\"type\":\"view\",\"view\":\"\xff\xfe\"}")));
+        CHECK_THROWS(d->text("never"));
+        CHECK(d->ws.reason().code == websocket::close_code::bad_payload);
+    }
+    // Over the hard limit (64 KiB): closed with 1009 (too big).
+    {
+        auto d = join();
+        d->ws.text(true);
+        beast::error_code ec;
+        d->ws.write(net::buffer(std::string(70000, ' ')), ec);
+        CHECK_THROWS(d->text("never"));
+        CHECK(d->ws.reason().code == websocket::close_code::too_big);
+    }
+    // A wrong token in the query: 401 before the upgrade; a missing one is asked for in hello
+    // (the "origins and the shared token" case).
+    // The first viewer was never disturbed.
+    c->send({{"type", "impulse"}, {"x", 0.25}, {"y", 0.5}});
+    CHECK(c->text("impulse")["x"] == 0.25);
+    auto [rc, dt] = srv.stop();
+    CHECK(rc == 0);
+}
+
+TEST_CASE("a wrong token, a wrong Origin, too many viewers, too many REST requests", "[server][hostile][auth]") {
+    auto dir = std::filesystem::temp_directory_path() / ("pond_limits_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "cfg.json") << R"({"limits":{"max_viewers":3,"impulse_rate":20}})";
+    server_process srv({"--backend", "cpu", "--token", "s3cret", "--config", (dir / "cfg.json").string()});
+    std::string port = std::to_string(srv.port());
+    auto status_of_upgrade = [&](const std::string& target, const std::string& origin) {
+        std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1:" + port +
+                          "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
+                          "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n" +
+                          (origin.empty() ? "" : "Origin: " + origin + "\r\n") + "\r\n";
+        return first_response(raw_exchange(srv.port(), req, std::chrono::milliseconds(500)));
+    };
+    auto [s1, e1] = status_of_upgrade("/ws?token=wrong", "");
+    CHECK(s1 == 401);
+    CHECK(e1["error"]["field"] == "token");
+    auto [s2, e2] = status_of_upgrade("/ws?token=s3cret", "http://evil.example");
+    CHECK(s2 == 403);
+    CHECK(e2["error"]["code"] == "forbidden_origin");
+    auto [s3, e3] = status_of_upgrade("/ws?token=s3cret", "http://127.0.0.1:" + port + ".evil.example");
+    CHECK(s3 == 403);
+    CHECK(srv.request(http::verb::get, "/api/v1/ponds", "", {{"Authorization", "Bearer s3cre"}}).result() ==
+          http::status::unauthorized);
+    CHECK(srv.request(http::verb::get, "/api/v1/ponds", "", {{"Authorization", "Basic s3cret"}}).result() ==
+          http::status::unauthorized);
+    CHECK(srv.get("/api/v1/render?grid=16&token=wrong").result() == http::status::unauthorized);
+
+    // Three viewers fit; the fourth gets 503 too_many_viewers; when one leaves, one more fits.
+    std::vector<std::unique_ptr<ws_client>> v;
+    for (int i = 0; i < 3; ++i) {
+        v.push_back(std::make_unique<ws_client>(srv.port(), "/ws?pond=full&token=s3cret"));
+        v.back()->send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+        v.back()->text("hello");
+    }
+    auto [s4, e4] = status_of_upgrade("/ws?pond=full&token=s3cret", "");
+    CHECK(s4 == 503);
+    CHECK(e4["error"]["code"] == "too_many_viewers");
+    v.back()->ws.close(websocket::close_code::normal);
+    v.pop_back();
+    bool joined = false;
+    for (int i = 0; i < 50 && !joined; ++i) { // the server counts the leave when the session ends
+        try {
+            ws_client w(srv.port(), "/ws?pond=full&token=s3cret");
+            joined = true;
+        } catch (const std::exception&) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+    }
+    CHECK(joined);
+
+    // REST impulses above the rate (20/s per client address here): 429 with Retry-After.
+    int created = 0, limited = 0;
+    std::string retry;
+    auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 60; ++i) {
+        auto r = srv.request(http::verb::post, "/api/v1/ponds/full/impulses", R"({"x":0.5,"y":0.5})",
+                             {{"Authorization", "Bearer s3cret"}});
+        if (r.result() == http::status::created) ++created;
+        if (r.result() == http::status::too_many_requests) {
+            ++limited;
+            retry = std::string(r[http::field::retry_after]);
+            CHECK(json::parse(r.body())["error"]["code"] == "rate_limited");
+        }
+    }
+    double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    INFO("created " << created << " limited " << limited << " in " << took << " s");
+    CHECK(created >= 20);                   // the bucket starts full: one second's worth
+    CHECK(created <= 20 + 20 * took + 1);   // then 20 a second
+    CHECK(limited >= 1);
+    CHECK(created + limited == 60);
+    CHECK(retry == "1");
+    CHECK(srv.get("/livez").result() == http::status::ok);
+    auto [rc, dt] = srv.stop();
+    CHECK(rc == 0);
+    std::filesystem::remove_all(dir);
 }

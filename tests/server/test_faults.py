@@ -1,0 +1,343 @@
+#!/usr/bin/python3
+# test_faults.py: fault injection against the real server binary
+# (docs/reliability.md, "Faults"): viewers that vanish mid-frame, half-open
+# connections, slowloris clients, a GL backend that fails, SIGTERM while
+# streaming, a restart with viewers reconnecting. One CTest per test:
+#   test_faults.py --server BIN TEST
+import argparse
+import asyncio
+import base64
+import json
+import os
+import re
+import signal
+import socket
+import struct
+import sys
+import tempfile
+import threading
+import time
+import urllib.request
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pondclient import Server, Viewer, decode_png  # noqa: E402
+
+import websockets  # noqa: E402
+
+ARGS = None
+
+# Log lines a fault may cause and that are not a server problem.
+EXPECTED = re.compile(r"listening on|web client|renderer:|REST worker|pond \S+ (created|removed)|viewer \d+ .*"
+                      r"(joined|left)|stopping|stopped|changed the scene")
+
+
+def server(*extra, backend="cpu", env=None, config=None, port=0):
+    args = list(extra)
+    if config is not None:
+        f = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
+        json.dump(config, f)
+        f.close()
+        args += ["--config", f.name]
+    return Server(ARGS.server, "--backend", backend, *args, env=env, port=port)
+
+
+def unexpected(log):
+    return [l for l in log if not EXPECTED.search(l)]
+
+
+def get_json(url, timeout=5):
+    return json.loads(urllib.request.urlopen(url, timeout=timeout).read())
+
+
+def viewers_of(s, pond):
+    for p in get_json(s.url + "/api/v1/ponds")["ponds"]:
+        if p["name"] == pond:
+            return p["viewers"]
+    return 0
+
+
+def wait_for(pred, timeout, step=0.1):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if pred():
+            return time.time() - t0
+        time.sleep(step)
+    return None
+
+
+def raw_ws(port, pond, size=256):
+    """A WebSocket by hand on a plain socket: upgrade, then a masked hello."""
+    sk = socket.create_connection(("127.0.0.1", port))
+    key = base64.b64encode(os.urandom(16)).decode()
+    sk.sendall((f"GET /ws?pond={pond} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
+                f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
+    head = b""
+    while b"\r\n\r\n" not in head:
+        head += sk.recv(1)
+    assert head.startswith(b"HTTP/1.1 101"), head
+    payload = json.dumps({"type": "hello", "version": 1, "size": size, "fps": 60}).encode()
+    mask = os.urandom(4)
+    sk.sendall(bytes([0x81, 0x80 | len(payload)]) + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+    return sk
+
+
+async def viewer_reset_mid_frame():
+    """Viewers that reset the connection (RST) in the middle of a frame: the
+    server drops them, keeps its viewer count right and keeps serving."""
+    s = server()
+    try:
+        keeper = await Viewer.join(s, pond="reset", size=64)
+        for i in range(20):
+            # A moving pond, so 1024-px frames (hundreds of KB) keep coming.
+            await keeper.send({"type": "impulse", "x": 0.2 + 0.03 * i, "y": 0.5})
+            sk = raw_ws(s.port, "reset", size=1024)
+            sk.settimeout(10)
+            got = 0
+            while got < 16384:  # the hello and the start of a frame: cut mid-frame
+                chunk = sk.recv(4096)
+                assert chunk, "closed early"
+                got += len(chunk)
+            sk.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+            sk.close()  # RST, with the server's frame half sent
+        left = wait_for(lambda: viewers_of(s, "reset") == 1, 10)
+        assert left is not None, f"viewers still counted: {viewers_of(s, 'reset')}"
+        await keeper.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        imp = await keeper.next_text("impulse")
+        await keeper.next_frame(pred=lambda m: imp["id"] in m["impulses"])
+        m = urllib.request.urlopen(s.url + "/metrics").read().decode()
+        assert "pond_viewers 1" in m, [l for l in m.splitlines() if "viewers" in l]
+        print(f"20 resets mid-frame; viewer count back to 1 after {left:.2f} s; the keeper still gets frames")
+    finally:
+        rc, dt = s.stop()
+    assert rc == 0, rc
+    bad = unexpected(s.log)
+    assert not bad, bad
+
+
+def half_open_connections():
+    """A viewer that stops answering (no reads, no pongs) is closed after
+    limits.ws_idle_timeout_s; an HTTP connection that sends nothing after
+    limits.http_timeout_s."""
+    s = server(config={"limits": {"ws_idle_timeout_s": 2, "http_timeout_s": 2}})
+    try:
+        sk = raw_ws(s.port, "half")
+        assert wait_for(lambda: viewers_of(s, "half") == 1, 5) is not None
+        t0 = time.time()
+        gone = wait_for(lambda: viewers_of(s, "half") == 0, 10)
+        assert gone is not None, "the silent viewer is still counted"
+        print(f"silent viewer dropped after {time.time() - t0:.1f} s (idle timeout 2 s)")
+        h = socket.create_connection(("127.0.0.1", s.port))
+        t0 = time.time()
+        h.settimeout(10)
+        data = h.recv(100)
+        dt = time.time() - t0
+        print(f"silent HTTP connection closed after {dt:.1f} s (timeout 2 s), got {data!r}")
+        assert data == b"" and 1.5 < dt < 5, (data, dt)
+        assert get_json(s.url + "/livez")["status"] == "ok"
+        sk.close()
+        h.close()
+    finally:
+        rc, dt = s.stop()
+    assert rc == 0, rc
+    bad = unexpected(s.log)
+    assert not bad, bad
+
+
+def slowloris():
+    """Clients that drip their request headers a byte at a time: each is cut
+    after limits.http_timeout_s for the whole request; meanwhile others are
+    answered at once."""
+    s = server(config={"limits": {"http_timeout_s": 2}})
+    socks, stop = [], threading.Event()
+    closed_after = []
+
+    def drip(sk):
+        t0 = time.time()
+        req = b"GET /api/v1/ponds HTTP/1.1\r\nHost: 127.0.0.1\r\n" + b"X-Slow: " + b"a" * 10000
+        for b in req:
+            if stop.is_set():
+                return
+            try:
+                sk.sendall(bytes([b]))
+                sk.settimeout(0.25)
+                if sk.recv(1) == b"":
+                    break
+            except socket.timeout:
+                continue
+            except OSError:
+                break
+        closed_after.append(time.time() - t0)
+
+    try:
+        threads = []
+        for _ in range(30):
+            sk = socket.create_connection(("127.0.0.1", s.port))
+            socks.append(sk)
+            t = threading.Thread(target=drip, args=(sk,), daemon=True)
+            t.start()
+            threads.append(t)
+        lat = []
+        for _ in range(10):
+            t0 = time.time()
+            assert get_json(s.url + "/livez")["status"] == "ok"
+            lat.append(time.time() - t0)
+            time.sleep(0.1)
+        for t in threads:
+            t.join(10)
+        print(f"30 slowloris clients cut after {min(closed_after):.1f}..{max(closed_after):.1f} s; "
+              f"/livez meanwhile in at most {max(lat) * 1000:.0f} ms")
+        assert len(closed_after) == 30, len(closed_after)
+        assert max(closed_after) < 6, closed_after
+        assert max(lat) < 1.0, lat
+    finally:
+        stop.set()
+        for sk in socks:
+            sk.close()
+        rc, dt = s.stop()
+    assert rc == 0, rc
+
+
+async def gl_failure_falls_back_to_cpu():
+    """POND_GL_FAIL=1 (the GL context fault switch, render/gl/context.cpp):
+    --backend auto falls back to the CPU backend and says so in /readyz and
+    the log; --backend gl refuses to start (exit 1) with the reason."""
+    s = server(backend="auto", env={"POND_GL_FAIL": "1"})
+    try:
+        r = get_json(s.url + "/readyz")
+        print("readyz:", r)
+        assert r["ready"] is True and r["backend"] == "cpu", r
+        assert "using the CPU backend" in r["note"] or "no GL backend" in r["note"], r
+        line = [l for l in s.log if "renderer: backend" in l]
+        print("log:", line[0].strip() if line else None)
+        assert line and "cpu" in line[0] and ("POND_GL_FAIL" in line[0] or "no GL backend" in line[0]), s.log
+        v = await Viewer.join(s, pond="fallback", size=64)
+        assert v.hello["renderer"]["backend"] == "cpu"
+        meta, png = await v.next_frame()
+        assert meta["backend"] == "cpu" and decode_png(png).shape == (64, 64, 3)
+        await v.close()
+    finally:
+        rc, _ = s.stop()
+    assert rc == 0, rc
+    import subprocess
+    p = subprocess.run([ARGS.server, "--listen", "127.0.0.1:0", "--backend", "gl"], env={**os.environ,
+                       "POND_GL_FAIL": "1"}, capture_output=True, text=True, timeout=20)
+    print(f"--backend gl with POND_GL_FAIL=1: exit {p.returncode}; " +
+          [l for l in p.stderr.splitlines() if "renderer" in l][0])
+    assert p.returncode == 1 and "no renderer" in p.stderr, p.stderr
+
+
+async def sigterm_while_streaming():
+    """SIGTERM with 8 viewers streaming and a REST render in flight: the render
+    is answered in full, every viewer gets 1001 going_away, exit 0 within 5 s."""
+    s = server()
+    result = {}
+
+    def rest():
+        t0 = time.time()
+        try:
+            r = urllib.request.urlopen(s.url + "/api/v1/render?grid=512&method=exact", timeout=20)
+            result["status"], result["body"] = r.status, r.read()
+        except Exception as e:  # noqa: BLE001
+            result["error"] = repr(e)
+        result["s"] = time.time() - t0
+
+    try:
+        vs = [await Viewer.join(s, pond=f"p{i % 2}", size=128, fps=30) for i in range(8)]
+        for v in vs[:2]:
+            await v.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        for v in vs:
+            await v.next_frame()
+        t = threading.Thread(target=rest)
+        t.start()
+        await asyncio.sleep(0.3)  # the render is queued or running
+        s.proc.send_signal(signal.SIGTERM)
+        codes = []
+        for v in vs:
+            try:
+                while True:
+                    await v.recv(timeout=6)
+            except websockets.ConnectionClosed as c:
+                codes.append(c.code)
+        t.join(20)
+        rc, dt = s.stop()
+        print(f"close codes {codes}; REST {result.get('status')} {len(result.get('body', b''))} bytes "
+              f"after {result.get('s', 0):.2f} s; exit {rc} after {dt:.2f} s")
+        assert codes == [1001] * 8, codes
+        assert result.get("status") == 200 and result["body"][:8] == b"\x89PNG\r\n\x1a\n", result.get("error")
+        assert rc == 0
+    finally:
+        if s.proc.poll() is None:
+            s.stop(signal.SIGKILL)
+    bad = unexpected(s.log)
+    assert not bad, bad
+
+
+async def restart_viewers_reconnect():
+    """The server restarts on the same port; viewers that reconnect with a
+    short back-off are streaming again from the new process."""
+    s = server()
+    port = s.port
+    cur = {"srv": s, "restarted": False}
+    stats = {"reconnects": 0, "frames_before": 0, "frames_after": [0] * 4}
+
+    async def viewer(i):
+        while True:
+            restarted = cur["restarted"]
+            try:
+                v = await Viewer.join(cur["srv"], pond="again", size=64)
+            except (OSError, websockets.InvalidHandshake, websockets.ConnectionClosed, asyncio.TimeoutError):
+                await asyncio.sleep(0.2)  # refused while the server is down: back off, retry
+                continue
+            if restarted:
+                stats["reconnects"] += 1
+            try:
+                while True:
+                    await v.send({"type": "impulse", "x": 0.2 + 0.2 * i, "y": 0.5})
+                    kind, m = await v.recv(timeout=10)
+                    if kind == "frame":
+                        if restarted:
+                            stats["frames_after"][i] += 1
+                            if stats["frames_after"][i] >= 5:
+                                await v.close()
+                                return
+                        else:
+                            stats["frames_before"] += 1
+                    await asyncio.sleep(0.05)
+            except (websockets.ConnectionClosed, asyncio.TimeoutError):
+                await asyncio.sleep(0.2)
+
+    tasks = [asyncio.create_task(viewer(i)) for i in range(4)]
+    await asyncio.sleep(3)
+    rc, dt = await asyncio.get_running_loop().run_in_executor(None, s.stop)
+    assert rc == 0
+    await asyncio.sleep(0.5)  # viewers retry against a closed port meanwhile
+    t0 = time.time()
+    s2 = await asyncio.get_running_loop().run_in_executor(None, lambda: server(port=port))
+    cur["srv"], cur["restarted"] = s2, True
+    try:
+        done, pending = await asyncio.wait(tasks, timeout=30)
+        for t in pending:
+            t.cancel()
+        print(f"restart on port {port}: {stats['frames_before']} frames before; {stats['reconnects']} reconnects, "
+              f"frames from the new process per viewer {stats['frames_after']} within {time.time() - t0:.1f} s")
+        assert stats["frames_before"] >= 4, stats
+        assert stats["reconnects"] >= 4 and min(stats["frames_after"]) >= 5, stats
+    finally:
+        rc2, _ = s2.stop()
+    assert rc2 == 0
+
+
+def main():
+    global ARGS
+    p = argparse.ArgumentParser()
+    p.add_argument("--server", required=True)
+    p.add_argument("test")
+    ARGS = p.parse_args()
+    r = globals()[ARGS.test]()
+    if asyncio.iscoroutine(r):
+        asyncio.run(r)
+    print("PASS", ARGS.test)
+
+
+if __name__ == "__main__":
+    main()

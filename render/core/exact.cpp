@@ -217,11 +217,54 @@ exact_kernel kernel_of(const method_inputs& in) {
 
 } // namespace
 
+namespace {
+
+// The floor points a cell's lobe cone reaches (all but 1e-5 of its mass), as
+// a box of floor indices; unbounded when the cone reaches the horizon (then
+// the box is the whole floor and most of its pairs weigh nothing).
+struct cone_box {
+    int q0 = 0, q1 = 0, k0 = 0, k1 = 0;
+    bool bounded = false;
+};
+
+cone_box cell_cone_box(const method_inputs& in, int i, int j, double half) {
+    const int n = in.s.grid;
+    const vec3 lt{in.st.ltx.at(i, j), in.st.lty.at(i, j), in.st.ltz.at(i, j)};
+    const double column = std::max(static_cast<double>(in.s.depth) + in.h.at(i, j), 0.5 * in.delta);
+    const double xs = (i + 0.5) * in.delta, ys = (j + 0.5) * in.delta;
+    double cx, cy;
+    floor_hit(lt, column, cx, cy);
+    double bx0 = cx, bx1 = cx, by0 = cy, by1 = cy;
+    cone_box b{0, n - 1, 0, n - 1, false};
+    b.bounded = for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
+        double hx, hy;
+        floor_hit(d, column, hx, hy);
+        bx0 = std::min(bx0, hx), bx1 = std::max(bx1, hx);
+        by0 = std::min(by0, hy), by1 = std::max(by1, hy);
+    });
+    if (b.bounded) {
+        const double pad = std::max(bx1 - bx0, by1 - by0) * (cone_pad - 1) + in.delta;
+        b.q0 = std::max(0, static_cast<int>(std::floor((xs + bx0 - pad) / in.delta - 0.5)));
+        b.q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1 + pad) / in.delta - 0.5)));
+        b.k0 = std::max(0, static_cast<int>(std::floor((ys + by0 - pad) / in.delta - 0.5)));
+        b.k1 = std::min(n - 1, static_cast<int>(std::ceil((ys + by1 + pad) / in.delta - 0.5)));
+    }
+    return b;
+}
+
+} // namespace
+
+// Thin water: a cell whose lobe weights, summed over the floor points it
+// reaches, exceed 1 is scaled down to deliver exactly its flux. The sum runs
+// over the same per-cell cone box as run_exact's, so it normalises exactly
+// the pairs that are deposited (and costs what the deposit costs, not the
+// gather window's (2R + 1)^2 for every cell).
 field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
+    (void)win;
     const int n = in.s.grid;
     const exact_kernel kk = kernel_of(in);
     const float area = kk.delta * kk.delta;
-    const int R = win.radius;
+    const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
     field flux = in.st.flux;
     parallel_for(n, [&](int j0, int j1) {
         for (int j = j0; j < j1; ++j)
@@ -230,12 +273,17 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
                 const float xs = (i + 0.5f) * kk.delta, ys = (j + 0.5f) * kk.delta;
                 const float h = in.h.at(i, j), lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j),
                             lz = in.st.ltz.at(i, j);
+                const cone_box b = cell_cone_box(in, i, j, half);
                 float total = 0, r2;
-                const int q0 = std::max(0, i + win.offset_x - R), q1 = std::min(n - 1, i + win.offset_x + R);
-                const int k0 = std::max(0, j + win.offset_y - R), k1 = std::min(n - 1, j + win.offset_y + R);
-                for (int k = k0; k <= k1; ++k)
-                    for (int q = q0; q <= q1; ++q)
-                        total += kk.weight((q + 0.5f) * kk.delta - xs, (k + 0.5f) * kk.delta - ys, h, lx, ly, lz, r2);
+                for (int k = b.k0; k <= b.k1; ++k) {
+                    const float py = (k + 0.5f) * kk.delta - ys;
+                    if (b.bounded)
+                        for (int q = b.q0; q <= b.q1; ++q)
+                            total += kk.weight((q + 0.5f) * kk.delta - xs, py, h, lx, ly, lz, r2);
+                    else
+                        for (int q = b.q0; q <= b.q1; ++q)
+                            total += kk.weight_if_any((q + 0.5f) * kk.delta - xs, py, h, lx, ly, lz, r2);
+                }
                 total *= area;
                 if (total > 1) flux.at(i, j) /= total;
             }
@@ -275,27 +323,9 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
                     if (f <= 0) continue;
                     const float h = in.h.at(i, j);
                     const float lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j), lz = in.st.ltz.at(i, j);
-                    const vec3 lt{lx, ly, lz};
-                    const double column = std::max(static_cast<double>(s.depth) + h, 0.5 * in.delta);
-                    const double xs = (i + 0.5) * in.delta, ys = (j + 0.5) * in.delta;
-                    // The cone's footprint on the floor, as a box of floor points.
-                    double cx, cy;
-                    floor_hit(lt, column, cx, cy);
-                    double bx0 = cx, bx1 = cx, by0 = cy, by1 = cy;
-                    int q0 = 0, q1 = n - 1, k0 = 0, k1 = n - 1;
-                    const bool bounded = for_cone_boundary(lt, half, cone_samples, [&](const vec3& d) {
-                            double hx, hy;
-                            floor_hit(d, column, hx, hy);
-                            bx0 = std::min(bx0, hx), bx1 = std::max(bx1, hx);
-                            by0 = std::min(by0, hy), by1 = std::max(by1, hy);
-                        });
-                    if (bounded) {
-                        const double pad = std::max(bx1 - bx0, by1 - by0) * (cone_pad - 1) + in.delta;
-                        q0 = std::max(0, static_cast<int>(std::floor((xs + bx0 - pad) / in.delta - 0.5)));
-                        q1 = std::min(n - 1, static_cast<int>(std::ceil((xs + bx1 + pad) / in.delta - 0.5)));
-                        k0 = std::max(0, static_cast<int>(std::floor((ys + by0 - pad) / in.delta - 0.5)));
-                        k1 = std::min(n - 1, static_cast<int>(std::ceil((ys + by1 + pad) / in.delta - 0.5)));
-                    }
+                    const cone_box b = cell_cone_box(in, i, j, half);
+                    const bool bounded = b.bounded;
+                    const int q0 = b.q0, q1 = b.q1, k0 = b.k0, k1 = b.k1;
                     const float fa = f * area;
                     const float xsf = (i + 0.5f) * delta, ysf = (j + 0.5f) * delta;
                     for (int kq = k0; kq <= k1; ++kq) {

@@ -60,7 +60,8 @@ class V:
 async def run_viewer(a, url, v, stop):
     kw = dict(max_size=64 << 20)
     if v.kind == "slow":
-        kw.update(max_queue=1, read_limit=4096)
+        # No client keep-alive pings: a reader this slow would time its own pings out (1011).
+        kw.update(max_queue=1, read_limit=4096, ping_interval=None)
     ws = await websockets.connect(f"{url}?pond={v.pond}", **kw)
     await ws.send(json.dumps({"type": "hello", "version": 1, "size": a.size, "fps": a.fps}))
     while True:

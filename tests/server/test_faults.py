@@ -235,11 +235,12 @@ async def sigterm_while_streaming():
     def rest():
         t0 = time.time()
         try:
-            r = urllib.request.urlopen(s.url + "/api/v1/render?grid=512&method=exact", timeout=20)
+            r = urllib.request.urlopen(s.url + "/api/v1/render?grid=320&method=exact", timeout=20)
             result["status"], result["body"] = r.status, r.read()
         except Exception as e:  # noqa: BLE001
             result["error"] = repr(e)
         result["s"] = time.time() - t0
+        result["end"] = time.time()
 
     try:
         vs = [await Viewer.join(s, pond=f"p{i % 2}", size=128, fps=30) for i in range(8)]
@@ -250,6 +251,7 @@ async def sigterm_while_streaming():
         t = threading.Thread(target=rest)
         t.start()
         await asyncio.sleep(0.3)  # the render is queued or running
+        t_term = time.time()
         s.proc.send_signal(signal.SIGTERM)
         codes = []
         for v in vs:
@@ -263,7 +265,8 @@ async def sigterm_while_streaming():
         print(f"close codes {codes}; REST {result.get('status')} {len(result.get('body', b''))} bytes "
               f"after {result.get('s', 0):.2f} s; exit {rc} after {dt:.2f} s")
         assert codes == [1001] * 8, codes
-        assert result.get("status") == 200 and result["body"][:8] == b"\x89PNG\r\n\x1a\n", result.get("error")
+        assert result.get("end", 0) > t_term, "the REST render was not in flight at SIGTERM (too fast a render)"
+        assert result.get("status") == 200 and result["body"][:8] == b"\x89PNG\r\n\x1a\n", (result, s.log)
         assert rc == 0
     finally:
         if s.proc.poll() is None:
@@ -298,7 +301,7 @@ async def restart_viewers_reconnect():
                         if restarted:
                             stats["frames_after"][i] += 1
                             if stats["frames_after"][i] >= 5:
-                                await v.close()
+                                v.ws.transport.close()  # leave (its close handshake would wait behind frames)
                                 return
                         else:
                             stats["frames_before"] += 1

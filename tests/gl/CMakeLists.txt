@@ -14,3 +14,9 @@ if(TARGET pond_gl)
   add_executable(scene_view_bench scene_view_bench.cpp)
   target_link_libraries(scene_view_bench PRIVATE pond_gl pond_core pond_io)
 endif()
+if(TARGET pond_gl AND TARGET pond)
+  add_test(NAME "gl: pond bench reports every backend, method and grid with the GL/CPU ratio"
+           COMMAND ${CMAKE_COMMAND} -DPOND=$<TARGET_FILE:pond> -DCSV=${CMAKE_CURRENT_BINARY_DIR}/bench_cmd_test.csv
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_cmd_test.cmake)
+  set_tests_properties("gl: pond bench reports every backend, method and grid with the GL/CPU ratio" PROPERTIES TIMEOUT 300)
+endif()

@@ -40,7 +40,10 @@ components:
           properties:
             format: {type: string, enum: [png, png16, npy], default: png,
                      description: "png: 8-bit tone-mapped RGB; png16: 16-bit grey round(E/E_flat*16384); npy: float32 E in W/m^2. Overrides Accept."}
-            view: {type: string, enum: [caustics, height], default: caustics}
+            view: {type: string, enum: [caustics, height, scene], default: caustics,
+                   description: "scene: the pool in 3D from the scene's camera (docs/scene-view.md), png only"}
+            size: {type: string, pattern: "^[0-9]+x[0-9]+$", default: "512x384",
+                   description: "the scene view's WxH, each 16..2048"}
             heightfield:
               description: |
                 Replaces the wave model; its size sets the grid (<= 2048). Either
@@ -124,7 +127,8 @@ paths:
         - {name: azimuth, in: query, schema: {type: number}}
         - {name: depth, in: query, schema: {type: number}}
         - {name: format, in: query, schema: {type: string, enum: [png, png16, npy]}}
-        - {name: view, in: query, schema: {type: string, enum: [caustics, height]}}
+        - {name: view, in: query, schema: {type: string, enum: [caustics, height, scene]}}
+        - {name: size, in: query, description: "the scene view's WxH, each 16..2048 (default 512x384)", schema: {type: string}}
       responses:
         "200": {$ref: "#/components/responses/image"}
         "400": {$ref: "#/components/responses/error"}

@@ -90,7 +90,10 @@ components:
         image/png: {schema: {type: string, format: binary}}
         application/x-npy: {schema: {type: string, format: binary}}
     error:
-      description: An error naming the field.
+      description: |
+        An error naming the field. Quoted client bytes that are not UTF-8
+        appear as U+FFFD. 500 internal_error: the request made the server
+        fail in a way it did not foresee (logged); the server keeps serving.
       content:
         application/json: {schema: {$ref: "#/components/schemas/error"}}
 security:
@@ -105,11 +108,15 @@ paths:
           application/json: {schema: {$ref: "#/components/schemas/render_body"}}
       parameters:
         - {name: Accept, in: header, schema: {type: string}, description: "application/x-npy selects npy when the body has no format"}
+      description: |
+        The body is JSON nested at most 64 levels deep (arrays and objects);
+        deeper is refused with 400 bad_json, field body, before it is parsed.
       responses:
         "200": {$ref: "#/components/responses/image"}
         "400": {$ref: "#/components/responses/error"}
         "401": {$ref: "#/components/responses/error"}
         "413": {$ref: "#/components/responses/error"}
+        "500": {$ref: "#/components/responses/error"}
         "503": {$ref: "#/components/responses/error"}
     get:
       summary: Render the default scene with a few values changed
@@ -119,6 +126,8 @@ paths:
         azimuth, irradiance, pattern (light.*), scattering, extinction, ior
         (water.*); any dotted path (effects.fresnel=false) works too. format
         and view as in the POST body.
+        Keys and values are percent-decoded and must then be UTF-8; a
+        malformed escape or bytes that are not UTF-8 get 400, field query.
       parameters:
         - {name: grid, in: query, schema: {type: integer, minimum: 1, maximum: 2048}}
         - {name: method, in: query, schema: {type: string, enum: [reference, exact, splat, paper, paper8]}}

@@ -293,7 +293,14 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
 }
 
 gl_backend::gl_backend() : impl_(std::make_unique<impl>()) {}
-gl_backend::~gl_backend() = default;
+gl_backend::~gl_backend() {
+    // The resources are deleted by name in whatever context is current: make
+    // it ours, or a second backend on this thread deletes the first one's.
+    try {
+        impl_->ctx.make_current();
+    } catch (...) {
+    }
+}
 
 std::string gl_backend::renderer() const { return impl_->ctx.renderer(); }
 

@@ -22,6 +22,7 @@ build=(
 )
 test=(
   python3 python3-numpy python3-websockets python3-jsonschema python3-matplotlib curl chromium
+  clang-14 libclang-rt-14-dev   # tests/fuzz/run.sh: libFuzzer, ASan, UBSan
 )
 deploy=(
   podman runc debootstrap nginx-light python3 python3-websockets python3-yaml curl

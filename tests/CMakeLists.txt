@@ -11,3 +11,6 @@ foreach(part gl server deploy browser)
     add_subdirectory(${part})
   endif()
 endforeach()
+# Fuzz targets' regression replay (fuzz.replay.<target>); the libFuzzer
+# binaries themselves only with POND_FUZZ=ON and clang (tests/fuzz/run.sh).
+add_subdirectory(fuzz)

@@ -54,7 +54,7 @@ TEST_CASE("a patch changes only what it names") {
     CHECK(s.grid == 64);
 }
 
-TEST_CASE("--set assignments build nested JSON") {
+TEST_CASE("set_scene_value: --set assignments build nested JSON") {
     json j = json::object();
     set_scene_value(j, "water.scattering=300");
     set_scene_value(j, "effects.fresnel=false");

@@ -374,7 +374,10 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
         auto sink = v.sink.lock();
         if (!sink) continue;
         if (!sink->wants_frame()) { // a slow viewer: it gets the next frame it can take
-            sink->frame_skipped();
+            if (v.skipped_frame != frame_no_) { // count each frame once, however often step() runs
+                v.skipped_frame = frame_no_;
+                sink->frame_skipped();
+            }
             continue;
         }
         int size = v.prefs.size ? v.prefs.size : v.prefs.v == view::scene ? 0 : last_frame_->e.n;

@@ -86,6 +86,7 @@ class pond {
         steady_clock::time_point last_sent{};
         std::uint64_t last_frame = 0;       // frame number last handed over
         std::uint64_t impulse_epoch = 0;    // newest impulse it has seen in a frame
+        std::uint64_t skipped_frame = 0;    // frame number last counted as dropped for it
     };
     double pond_time_locked(steady_clock::time_point now) const;
     void prune_locked(double t);

@@ -63,7 +63,8 @@ async def run_viewer(a, url, v, stop):
         # No client keep-alive pings: a reader this slow would time its own pings out (1011).
         kw.update(max_queue=1, read_limit=4096, ping_interval=None)
     ws = await websockets.connect(f"{url}?pond={v.pond}", **kw)
-    await ws.send(json.dumps({"type": "hello", "version": 1, "size": a.size, "fps": a.fps}))
+    size = a.slow_size if v.kind == "slow" else a.size  # bigger frames fill a slow reader's socket sooner
+    await ws.send(json.dumps({"type": "hello", "version": 1, "size": size, "fps": a.fps}))
     while True:
         m = json.loads(await ws.recv())
         if m["type"] == "hello":
@@ -146,7 +147,7 @@ async def soak(a):
     s = Server(a.server, "--backend", a.backend, "--config", f.name)
     os.unlink(f.name)
     print(f"server pid {s.proc.pid} port {s.port}; {a.viewers} viewers over {a.ponds} ponds, grid {a.grid}, "
-          f"{a.fps} fps, frames {a.size} px, impulses {a.impulse_rate}/s per pond (the rate limit), "
+          f"{a.fps} fps, frames {a.size} px (slow readers {a.slow_size} px, one message per {a.slow_gap} s), impulses {a.impulse_rate}/s per pond (the rate limit), "
           f"beta {a.beta}, {a.rest_clients} REST clients at grid {a.rest_grid}, backend {a.backend}")
     ok = True
     try:
@@ -268,6 +269,7 @@ def main():
     p.add_argument("--fps", type=int, default=10)
     p.add_argument("--beta", type=float, default=4, help="wave damping of the soak ponds (1/s)")
     p.add_argument("--impulse-rate", type=float, default=5, help="the server's limit, and the clickers' rate")
+    p.add_argument("--slow-size", type=int, default=128, help="frame size asked by slow readers")
     p.add_argument("--slow-gap", type=float, default=0.5, help="slow readers read one message per this")
     p.add_argument("--rest-clients", type=int, default=2)
     p.add_argument("--rest-grid", type=int, default=64)

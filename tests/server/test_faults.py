@@ -104,9 +104,13 @@ async def viewer_reset_mid_frame():
         await keeper.send({"type": "impulse", "x": 0.5, "y": 0.5})
         imp = await keeper.next_text("impulse")
         await keeper.next_frame(pred=lambda m: imp["id"] in m["impulses"])
-        m = urllib.request.urlopen(s.url + "/metrics").read().decode()
-        assert "pond_viewers 1" in m, [l for l in m.splitlines() if "viewers" in l]
-        print(f"20 resets mid-frame; viewer count back to 1 after {left:.2f} s; the keeper still gets frames")
+        # The sessions themselves are gone too (the gauge drops when a session is destroyed,
+        # after its last handler; the pond forgets the viewer when its read fails).
+        metric = lambda: "\npond_viewers 1\n" in urllib.request.urlopen(s.url + "/metrics").read().decode()
+        freed = wait_for(metric, 10)
+        assert freed is not None, "sessions of reset viewers are still alive"
+        print(f"20 resets mid-frame; pond viewer count back to 1 after {left:.2f} s, sessions freed after "
+              f"{freed:.2f} s more; the keeper still gets frames")
     finally:
         rc, dt = s.stop()
     assert rc == 0, rc

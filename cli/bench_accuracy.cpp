@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -107,6 +108,7 @@ double reference_pairs(const scene& s) {
 
 struct result_row {
     std::string scene, backend, method, note;
+    std::string targets = "float32"; // GL: "float16" for the RGBA16F sweep rows
     int grid = 0, kernel = 7, subsample = 1, runs = 0;
     double vs_paper = -1; // paper8 only: relative RMS against paper (the seed's 26% measure)
     double median_ms = 0;
@@ -152,8 +154,26 @@ int accuracy_command(const args& a) {
         }
     }
     backend* cpu = nullptr;
-    for (auto& [name, b] : backends)
+    bool have_gl = false;
+    for (auto& [name, b] : backends) {
         if (name == "cpu") cpu = b.get();
+        if (name == "gl" && b->name() == "gl") have_gl = true;
+    }
+    // The float16 sweep: a second GL backend with RGBA16F surface and paper
+    // targets (POND_GL_HALF is read when a GL backend is made).
+    std::unique_ptr<backend> gl_half;
+    if (have_gl) {
+        const char* was = std::getenv("POND_GL_HALF");
+        std::string saved = was ? was : "";
+        setenv("POND_GL_HALF", "1", 1);
+        try {
+            gl_half = make_backend("gl").chosen;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "pond bench accuracy: no float16 sweep: %s\n", e.what());
+        }
+        if (was) setenv("POND_GL_HALF", saved.c_str(), 1);
+        else unsetenv("POND_GL_HALF");
+    }
     std::unique_ptr<backend> own_cpu;
     if (!cpu) own_cpu = make_cpu_backend(), cpu = own_cpu.get();
 
@@ -230,9 +250,11 @@ int accuracy_command(const args& a) {
             rows.push_back(rr);
 
             std::map<std::string, field> paper_frames; // per backend, K = default
-            auto measure = [&](const std::string& bname, backend& b, method m, int kernel, int subsample) {
+            auto measure = [&](const std::string& bname, backend& b, method m, int kernel, int subsample,
+                               const char* targets = "float32") {
                 result_row r;
                 r.scene = ns.name, r.backend = bname, r.method = std::string(to_string(m)), r.grid = n;
+                r.targets = targets;
                 r.kernel = kernel;
                 r.subsample = subsample;
                 scene s = base;
@@ -257,8 +279,9 @@ int accuracy_command(const args& a) {
                 } catch (const std::exception& e) {
                     r.note = e.what();
                 }
-                std::fprintf(stderr, "  %-8s %4d: %-4s %-7s K=%-2d sub=%d %9.2f ms  rms %.3g  contrast %.3g%s%s\n",
-                             ns.name.c_str(), n, bname.c_str(), r.method.c_str(), kernel, subsample, r.median_ms, r.err.rel_rms,
+                std::fprintf(stderr, "  %-8s %4d: %-4s %-7s K=%-2d sub=%d %s %9.2f ms  rms %.3g  contrast %.3g%s%s\n",
+                             ns.name.c_str(), n, bname.c_str(), r.method.c_str(), kernel, subsample,
+                             r.targets == "float16" ? "f16" : "f32", r.median_ms, r.err.rel_rms,
                              r.err.contrast_rms, r.note.empty() ? "" : "  ", r.note.c_str());
                 rows.push_back(r);
             };
@@ -274,6 +297,9 @@ int accuracy_command(const args& a) {
                             if (k != base.kernel) measure(bname, *b, m, k, 1);
                     if (m == method::splat && bname == "cpu")
                         for (int sub : {2, 4}) measure(bname, *b, m, base.kernel, sub);
+                    // float16 targets on GL (paper8 keeps its 8-bit targets).
+                    if (bname == "gl" && gl_half && m != method::paper8)
+                        measure(bname, *gl_half, m, base.kernel, 1, "float16");
                 }
         }
     }
@@ -283,7 +309,7 @@ int accuracy_command(const args& a) {
     if (!csv.empty()) {
         std::ofstream out(csv);
         out << "scene,grid,backend,method,kernel,subsample,median_ms,fps,runs,rel_rms,contrast_rms,peak_err,energy_err,"
-               "paper8_vs_paper,note\n";
+               "paper8_vs_paper,targets,note\n";
         for (const result_row& r : rows) {
             out << r.scene << ',' << r.grid << ',' << r.backend << ',' << r.method << ',' << r.kernel << ','
                 << r.subsample << ',' << r.median_ms << ',' << (r.median_ms > 0 ? 1000 / r.median_ms : 0) << ',' << r.runs << ',';
@@ -291,7 +317,7 @@ int accuracy_command(const args& a) {
             else out << ",,,";
             out << ',';
             if (r.vs_paper >= 0) out << r.vs_paper;
-            out << ',' << r.note << '\n';
+            out << ',' << r.targets << ',' << r.note << '\n';
         }
         if (!out) throw std::runtime_error("cannot write " + csv);
     }
@@ -304,6 +330,10 @@ int accuracy_command(const args& a) {
         char buf[512], variant[48] = "", vs[32] = "";
         if (r.method == "paper" || r.method == "paper8") std::snprintf(variant, sizeof variant, "K=%d", r.kernel);
         if (r.subsample > 1) std::snprintf(variant, sizeof variant, "%d rays/cell", r.subsample * r.subsample);
+        if (r.targets == "float16") {
+            std::string v = std::string(variant) + (*variant ? ", " : "") + "RGBA16F";
+            std::snprintf(variant, sizeof variant, "%s", v.c_str());
+        }
         if (r.vs_paper >= 0) std::snprintf(vs, sizeof vs, "%.1f%%", 100 * r.vs_paper);
         if (r.has_error)
             std::snprintf(buf, sizeof buf, "| %s | %d | %s | %s | %s | %.2f | %.1f | %.2e | %.2e | %.2e | %+.2e | %s |\n",

@@ -5,7 +5,8 @@ One panel per scene; x = median time per frame (ms), y = relative RMS error of
 E against the reference, both logarithmic; one marker per method (filled for
 the GL backend, hollow for the CPU), one line per grid size joining its
 methods in order of time. The kernel sweep rows (K != 7) are left out here;
-they are in the table, as are the splat's sub-sampling rows."""
+they are in the table, as are the splat's sub-sampling rows and the
+float16 (RGBA16F) rows on GL."""
 import csv
 import sys
 from collections import defaultdict
@@ -17,7 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 src, out = sys.argv[1], sys.argv[2]
 rows = [r for r in csv.DictReader(open(src))
-        if r["rel_rms"] and r["method"] != "reference" and r["kernel"] == "7" and r.get("subsample", "1") == "1"]
+        if r["rel_rms"] and r["method"] != "reference" and r["kernel"] == "7" and r.get("subsample", "1") == "1"
+        and r.get("targets", "float32") in ("", "float32")]
 scenes = list(dict.fromkeys(r["scene"] for r in rows))
 markers = {"exact": "o", "splat": "s", "paper": "^", "paper8": "v"}
 colours = {"128": "#1b9e77", "256": "#d95f02", "512": "#7570b3", "1024": "#e7298a"}

@@ -51,5 +51,26 @@ check "unknown option exits 2" test $? = 2
 "$pond" render --backend cpu --heightfield /nonexistent.npy --out "$dir/x.png" 2>/dev/null
 check "missing heightfield exits 2" test $? = 2
 
+# pond bench accuracy at a small grid: every row measured, exact close to the
+# reference, splat and paper well off it, the reference cached for a rerun.
+"$pond" bench accuracy --backends cpu --scenes default,slanted --grids 32 --methods reference,exact,splat,paper \
+  --runs 1 --cache "$dir/refcache" --csv "$dir/acc.csv" --markdown "$dir/acc.md" >/dev/null 2>"$dir/acc.log"
+check "bench accuracy exits 0" test $? = 0
+check "bench accuracy rows and errors" $py - "$dir/acc.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert {r["scene"] for r in rows} == {"default", "slanted"}, rows
+by = {(r["scene"], r["method"], r["kernel"]): r for r in rows}
+for sc in ("default", "slanted"):
+    assert float(by[(sc, "reference", "7")]["rel_rms"]) == 0
+    ex, sp, pa = (float(by[(sc, m, "7")]["rel_rms"]) for m in ("exact", "splat", "paper"))
+    assert ex < 1e-4 and sp > 10 * ex and pa > 10 * ex, (sc, ex, sp, pa)
+    assert all(float(r["median_ms"]) > 0 for r in rows if r["scene"] == sc)
+PY
+check "bench accuracy markdown" grep -q "| default | 32 | cpu | exact |" "$dir/acc.md"
+"$pond" bench accuracy --backends cpu --scenes default --grids 32 --methods exact --runs 1 \
+  --cache "$dir/refcache" --csv "$dir/acc2.csv" >/dev/null 2>"$dir/acc2.log"
+check "bench accuracy reuses the cached reference" grep -q "reference .* (cached)" "$dir/acc2.log"
+
 echo "$pass passed, $fail failed"
 test "$fail" = 0

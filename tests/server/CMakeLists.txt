@@ -40,9 +40,10 @@ if(POND_SYSTEM_PYTHON)
                      --server $<TARGET_FILE:pond-server> ${t})
     set_tests_properties(server.fault.${t} PROPERTIES TIMEOUT 120 LABELS "server;fault")
   endforeach()
-  # Soak and load, bounded for CI: a 10 s baseline and a 60 s load phase (about 90 s in all).
+  # Soak and load, bounded for CI: a 10 s baseline and a 100 s load phase (RSS
+  # compared from 50 s on), about 140 s in all.
   add_test(NAME server.soak
            COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/soak.py
-                   --server $<TARGET_FILE:pond-server> --seconds 60)
+                   --server $<TARGET_FILE:pond-server> --seconds 100 --warmup 50)
   set_tests_properties(server.soak PROPERTIES TIMEOUT 180 LABELS "server;soak")
 endif()

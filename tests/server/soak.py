@@ -6,11 +6,12 @@
 # p50/p99, REST p50/p99 and the server's RSS every 10 s. Passes when every
 # fast viewer keeps >= 90 % of its frame rate (the rate it had in a baseline
 # phase without slow readers and REST load, at most the fps it asked for),
-# RSS grows < 10 % from the first sample of the load phase to the last, every
+# RSS grows < 10 % from the sample at --warmup (60 s) into the load phase to
+# the last, every
 # REST render answers 200, and the server logs nothing unexpected.
 #
 #   soak.py --server BIN [--seconds 60] [--grid 64] [--fps 10] ...
-# CTest runs it bounded (--seconds 60, about 90 s in all); pass --seconds 600
+# CTest runs it bounded (--seconds 100 --warmup 50, about 140 s in all); pass --seconds 600
 # or more for a long soak.
 import argparse
 import asyncio
@@ -61,7 +62,7 @@ async def run_viewer(a, url, v, stop):
     kw = dict(max_size=64 << 20)
     if v.kind == "slow":
         # No client keep-alive pings: a reader this slow would time its own pings out (1011).
-        kw.update(max_queue=1, read_limit=4096, ping_interval=None)
+        kw.update(max_queue=1, read_limit=4096, ping_interval=None, close_timeout=2)
     ws = await websockets.connect(f"{url}?pond={v.pond}", **kw)
     size = a.slow_size if v.kind == "slow" else a.size  # bigger frames fill a slow reader's socket sooner
     await ws.send(json.dumps({"type": "hello", "version": 1, "size": size, "fps": a.fps}))
@@ -223,7 +224,11 @@ async def soak(a):
     fast_fps = {id(v): fps_between(v, l0, l1) for v in fast}
     worst = min(fast, key=lambda v: fast_fps[id(v)] / max(1e-9, min(a.fps, base[id(v)])))
     worst_ratio = fast_fps[id(worst)] / max(1e-9, min(a.fps, base[id(worst)]))
-    growth = (rss[-1] - rss[0]) / rss[0] if len(rss) >= 2 else 0.0
+    # RSS rises while the allocator and buffers reach their working size (about a minute
+    # here), then stays flat: growth is measured from the first sample after --warmup.
+    k = min(len(rss) - 1, max(0, int(a.warmup // 10) - 1))
+    ref = rss[k] if rss else 0
+    growth = (rss[-1] - ref) / ref if len(rss) >= 2 and ref else 0.0
     dropped_fast = sum(left.get(v.id, (0, 0))[1] for v in fast)
     dropped_slow = sum(left.get(v.id, (0, 0))[1] for v in slow)
     print(f"\nload phase {l1 - l0:.0f} s:")
@@ -235,14 +240,15 @@ async def soak(a):
           f"rate_limited {sum(v.limited for v in viewers)}")
     print(f"  REST {a.rest_grid}^2: {len(rest_ok)} renders, p50 {pct(rest_ok, 50) * 1000:.0f} ms, "
           f"p99 {pct(rest_ok, 99) * 1000:.0f} ms, not 200: {len(rest_bad)} {sorted(set(rest_bad))}")
-    print(f"  RSS every 10 s (MiB): {' '.join(f'{r / 1024:.1f}' for r in rss)}; growth {growth * 100:+.1f} %")
+    print(f"  RSS every 10 s (MiB): {' '.join(f'{r / 1024:.1f}' for r in rss)}; growth {growth * 100:+.1f} % "
+          f"from t={(k + 1) * 10} s to the end, {(rss[-1] - rss[0]) / rss[0] * 100:+.1f} % from t=10 s")
     print(f"  server exit {rc} after {dt:.2f} s")
     bad_log = [l.strip() for l in s.log if not EXPECTED.search(l)]
     errors = [e for v in viewers for e in v.errors]
     closed = [v.closed for v in viewers if v.closed is not None]
     checks = [
         (worst_ratio >= 0.9, f"every fast viewer keeps >= 90 % of its frame rate (worst {worst_ratio * 100:.1f} %)"),
-        (growth < 0.10, f"RSS grows < 10 % ({growth * 100:+.1f} %)"),
+        (growth < 0.10, f"RSS grows < 10 % after the warm-up ({growth * 100:+.1f} %)"),
         (not rest_bad and rest_ok, "every REST render answered 200"),
         (not bad_log, f"nothing unexpected logged {bad_log[:5]}"),
         (not errors, f"no error messages but rate_limited {errors[:3]}"),
@@ -262,6 +268,7 @@ def main():
     p.add_argument("--backend", default="cpu")
     p.add_argument("--seconds", type=float, default=60, help="load phase")
     p.add_argument("--baseline", type=float, default=10)
+    p.add_argument("--warmup", type=float, default=60, help="load-phase seconds before the RSS reference sample")
     p.add_argument("--viewers", type=int, default=64)
     p.add_argument("--ponds", type=int, default=8)
     p.add_argument("--grid", type=int, default=64)

@@ -1,7 +1,9 @@
-// exact.cpp: the sum of MODEL.md section 4 in float32, gathered per floor
-// point over a square window of cells. The window covers every direction of
-// the lobe but a neglected mass of 1e-5, about the frame's most tilted
-// refracted ray, from the lowest and the highest water column.
+// exact.cpp: the sum of MODEL.md section 4 in float32, by cell over each
+// cell's cone box (the floor points its lobe reaches, all but a neglected
+// mass of 1e-5). exact_window_for() is the square window about the flat
+// landing offset that holds every box (reported in the frame's stats): it
+// covers every direction of the lobe about the frame's most tilted refracted
+// ray, from the lowest and the highest water column.
 #include "cone.h"
 #include "methods.h"
 #include "parallel.h"
@@ -222,10 +224,7 @@ namespace {
 // The floor points a cell's lobe cone reaches (all but 1e-5 of its mass), as
 // a box of floor indices; unbounded when the cone reaches the horizon (then
 // the box is the whole floor and most of its pairs weigh nothing).
-struct cone_box {
-    int q0 = 0, q1 = 0, k0 = 0, k1 = 0;
-    bool bounded = false;
-};
+using cone_box = exact_cell_box;
 
 cone_box cell_cone_box(const method_inputs& in, int i, int j, double half) {
     const int n = in.s.grid;
@@ -253,6 +252,19 @@ cone_box cell_cone_box(const method_inputs& in, int i, int j, double half) {
 }
 
 } // namespace
+
+std::vector<exact_cell_box> exact_cell_boxes(const method_inputs& in) {
+    const int n = in.s.grid;
+    const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
+    std::vector<exact_cell_box> boxes(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+    parallel_for(n, [&](int j0, int j1) {
+        for (int j = j0; j < j1; ++j)
+            for (int i = 0; i < n; ++i)
+                if (in.st.flux.at(i, j) > 0)
+                    boxes[static_cast<std::size_t>(j) * n + i] = cell_cone_box(in, i, j, half);
+    });
+    return boxes;
+}
 
 // Thin water: a cell whose lobe weights, summed over the floor points it
 // reaches, exceed 1 is scaled down to deliver exactly its flux. The sum runs
@@ -295,9 +307,8 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
 // would, but by cell: each cell adds its light to the floor points inside its
 // own lobe's cone (all but 1e-5 of its mass), so a few steep cells at a
 // wavefront (the impulse model has a step there, whose finite-difference slope
-// grows with N) do not widen the loop for every floor point. A GPU gathers
-// over the square window instead; the pairs it adds beyond each cone carry
-// less than 1e-5 of the light.
+// grows with N) do not widen the loop for every floor point. The GL pass
+// deposits over the same boxes (exact_cell_boxes), with float atomics.
 field run_exact(const method_inputs& in, const exact_window& win, const field* flux_in) {
     (void)win;
     const scene& s = in.s;

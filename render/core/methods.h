@@ -46,6 +46,16 @@ exact_window exact_window_for(const method_inputs& in);
 // The lobe footprint radius alone, in metres (unbounded lobes give the pond width).
 double lobe_footprint_radius(const scene& s, const flat_surface& fl, const lobe_params& lobe,
                              double neglected_mass, double column);
+// The floor points a lit cell's lobe cone reaches (all but
+// exact_neglected_mass of its light), as a box of floor indices q0..q1 (x),
+// k0..k1 (y); unbounded (the whole floor) when the cone reaches the horizon.
+// Both exact passes of both backends sum each cell over this box.
+struct exact_cell_box {
+    int q0 = 0, q1 = -1, k0 = 0, k1 = -1; // empty for an unlit cell
+    bool bounded = false;
+};
+// Every cell's box, row-major like field (unlit cells: empty).
+std::vector<exact_cell_box> exact_cell_boxes(const method_inputs& in);
 // Thin water: F scaled per cell by min(1, 1 / (the cell's footprint weight
 // summed over the floor points of the pond)), so no cell sends out more than
 // enters it. The exact method's "exact.normalise" pass.

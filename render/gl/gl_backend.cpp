@@ -66,7 +66,18 @@ struct gl_backend::impl {
                 throw std::runtime_error("POND_GL_HALF: must be 0 or 1 (RGBA16F targets), got '" + v + "'");
             res.half_targets = v == "1";
         }
+        if (const char* after = std::getenv("POND_GL_FAIL_AFTER")) {
+            char* end = nullptr;
+            long v = std::strtol(after, &end, 10);
+            if (!*after || *end || v < 0)
+                throw std::runtime_error("POND_GL_FAIL_AFTER: must be a whole number >= 0, got '" +
+                                         std::string(after) + "'");
+            fail_after = v;
+        }
     }
+
+    // Fault switch: after this many frames every render fails, as on a lost context.
+    long fail_after = -1, frames_run = 0;
 
     frame run(const render_request& rq, const display_desc* d, std::vector<std::uint8_t>* rgb);
     void upload_pattern(const render_request& rq, const scene& s);
@@ -117,6 +128,10 @@ void gl_backend::impl::tonemap_and_read(int n, double e_flat, const display_desc
 
 frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
                             std::vector<std::uint8_t>* rgb) {
+    if (fail_after >= 0 && frames_run >= fail_after)
+        throw std::runtime_error("gl: the context is lost (fault switch POND_GL_FAIL_AFTER=" +
+                                 std::to_string(fail_after) + ")");
+    ++frames_run;
     ctx.make_current();
     scene s = rq.s;
     if (rq.heightfield) s.grid = rq.heightfield->n;
@@ -207,6 +222,9 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             gl::run_surface(res, in);
             t.end();
         } else if (name == "exact.normalise" || name == "exact") {
+            if (!float_atomics)
+                throw std::runtime_error(
+                    "gl: exact needs GL_NV_shader_atomic_float, which this driver lacks");
             t.begin(name);
             if (!window) window = gl::exact_window_gl(res, in);
             if (name == "exact") gl::run_exact(res, in, *window);

@@ -3,6 +3,7 @@
 #include "gl_util_test.h"
 
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdlib>
 
 using namespace pond;
@@ -100,6 +101,36 @@ TEST_CASE("GL blur, convolution and gather match the CPU on every path") {
         CHECK(all_finite_nonnegative(g.e));
         CHECK(rms <= (c.m == method::paper8 ? 1e-3 : 1e-4));
     }
+}
+
+// Exact with a window of hundreds of cells (low, slanted light: the window
+// about the flat landing offset must hold every cell's landing displacement,
+// which grows with N at a wavefront). The old GL pass gathered the square
+// window per floor point, min(2R + 1, N) x (2R + 1) pairs in one invocation,
+// and llvmpipe ends an invocation's loops after 65535 iterations in all: the
+// rows of cells past the cut added nothing (before the fix, this case: most
+// rows black; the slanted pond at 512^2: 0.915 relative RMS). The case
+// checks that its window is past that count, so it keeps covering the path.
+TEST_CASE("GL exact matches the CPU with a window of hundreds of cells") {
+    scene s = apply_scene_patch(scene{}, {{"light", {{"elevation", 20.0}, {"azimuth", 20.0}}}});
+    s.grid = 320;
+    s.meth = method::exact;
+    auto cpu = make_cpu_backend();
+    auto t0 = std::chrono::steady_clock::now();
+    frame g = render_with(shared_gl(), s);
+    double gl_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    frame r = render_with(*cpu, s);
+    const long long radius = g.stats["exact_window"]["radius_cells"].get<int>();
+    const long long side = 2 * radius + 1;
+    const long long old_loop = std::min<long long>(side, s.grid) * side; // the old gather's, per invocation
+    double rms = relative_rms(g.e, r.e);
+    INFO("slanted 20 degrees, 320^2: window radius " << radius << ", relative RMS " << rms << ", GL " << gl_ms << " ms");
+    if (std::getenv("POND_GL_REPORT"))
+        WARN("slanted 20 degrees, 320^2: window radius " << radius << ", relative RMS " << rms << ", GL "
+                                                        << gl_ms << " ms");
+    CHECK(old_loop > 2 * 65535);
+    CHECK(all_finite_nonnegative(g.e));
+    CHECK(rms <= 1e-4);
 }
 
 // paper8 mirrors render/core/paper8.cpp operation for operation (signed

@@ -1,10 +1,23 @@
-// exact.glsl: the sum of MODEL.md section 4 in float32 over the square
-// window of exact_window_for() about the flat landing offset (the same
-// arithmetic, in the same order, as render/core/exact.cpp). Two stages:
-//   NORMALISE  thin water: per cell, F /= its footprint weight summed over
-//              the floor when that exceeds 1 (in place, in the surface image)
-//   GATHER     E per floor point; ABSORPTION adds exp(-epsilon r)
+// exact.glsl: the sum of MODEL.md section 4 in float32, by cell as in
+// render/core/exact.cpp: each lit cell adds its light to the floor points of
+// its own cone box (exact_cell_boxes(), computed on the host), with float
+// atomics (GL_NV_shader_atomic_float). The boxes come as work items of at
+// most a few thousand pairs each (a cell's box, or a band of its rows for a
+// large box), so no invocation runs a long loop: llvmpipe ends every loop of
+// an invocation after 65535 iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS),
+// which silently cut the old square-window gather short. Stages:
+//   NORM_SUM    thin water: per item, the cell's footprint weights summed
+//               over the item's pairs, added to total[cell]
+//   NORM_APPLY  thin water: per cell, F /= total delta^2 when that exceeds 1
+//               (in place, in the surface image)
+//   DEPOSIT     per item, F delta^2 w (times exp(-epsilon r): ABSORPTION)
+//               added to E at each floor point
+#extension GL_NV_shader_atomic_float : require
+#ifdef NORM_APPLY
 layout(local_size_x = 8, local_size_y = 8) in;
+#else
+layout(local_size_x = 64, local_size_y = 1) in;
+#endif
 
 layout(binding = 0) uniform sampler2D h_tex;
 
@@ -14,8 +27,8 @@ uniform float depth;
 uniform float a;      // a_eff
 uniform float inv_z;  // 1 / Z(a_eff)
 uniform float eps;    // extinction
-uniform ivec2 offset; // flat landing offset, cells
-uniform int radius;   // window half-width, cells
+uniform int item0;    // the first item of this dispatch
+uniform int items;    // items in this dispatch
 
 // The lobe and solid-angle weight of light from a cell (h, lt) reaching a
 // floor point offset p from it; r2 is returned.
@@ -32,84 +45,60 @@ float weight(vec2 p, float h, vec3 lt, out float r2) {
     return exp(-expo) * inv_z * column * rinv * rinv * rinv;
 }
 
-#ifdef NORMALISE
+#ifdef NORM_APPLY
 layout(RGBA_TARGET, binding = 0) uniform image2D surface_img;
+layout(std430, binding = 1) readonly buffer total_buf { float total[]; };
 void main() {
     ivec2 c = ivec2(gl_GlobalInvocationID.xy);
     if (c.x >= n || c.y >= n) return;
     vec4 s = imageLoad(surface_img, c);
     if (s.w <= 0.0) return;
-    float xs = (float(c.x) + 0.5) * delta, ys = (float(c.y) + 0.5) * delta;
-    float h = texelFetch(h_tex, c, 0).x;
-    ivec2 lo = max(ivec2(0), c + offset - radius);
-    ivec2 hi = min(ivec2(n - 1), c + offset + radius);
-    float total = 0.0, r2;
-    for (int k = lo.y; k <= hi.y; ++k)
-        for (int q = lo.x; q <= hi.x; ++q)
-            total += weight(vec2((float(q) + 0.5) * delta - xs, (float(k) + 0.5) * delta - ys), h,
-                            s.xyz, r2);
-    total *= delta * delta;
-    if (total > 1.0) imageStore(surface_img, c, vec4(s.xyz, s.w / total));
+    float t = total[c.y * n + c.x] * (delta * delta);
+    if (t > 1.0) imageStore(surface_img, c, vec4(s.xyz, s.w / t));
 }
-#endif
-
-#ifdef GATHER
-// OUT neighbouring floor points of one row per invocation. Along a window row
-// they need the cells x0 - offset - radius + k + m (k = 0 .. 2 radius, m < OUT):
-// a sliding window of OUT cells' terms (h, Lt, F) in registers, shifted by
-// one cell per k, so each cell is fetched once for all OUT floor points
-// instead of once per pair. Each floor point still sums its own square
-// window in the order of the one-point gather (rows, then columns,
-// ascending). A cell outside the grid, or dark, adds exactly 0.
-#define OUT 8
+#else
+// One item: cell index; rows k0 | k1 << 16; columns q0 | q1 << 16.
+layout(std430, binding = 2) readonly buffer item_buf { uvec4 item[]; };
 layout(binding = 1) uniform sampler2D surface_tex;
-layout(std430, binding = 0) writeonly buffer e_buf { float e[]; };
-
-struct cell_terms {
-    vec3 lt;
-    float f, h, xc;
-};
-cell_terms cell_at(int i, int j) {
-    int ic = clamp(i, 0, n - 1);
-    vec4 s = texelFetch(surface_tex, ivec2(ic, j), 0);
-    cell_terms c;
-    c.lt = s.xyz;
-    c.f = (i == ic && s.w > 0.0) ? s.w : 0.0;
-    c.h = texelFetch(h_tex, ivec2(ic, j), 0).x;
-    c.xc = (float(i) + 0.5) * delta;
-    return c;
-}
+#ifdef NORM_SUM
+layout(std430, binding = 1) buffer total_buf { float total[]; };
+#else
+layout(std430, binding = 0) buffer e_buf { float e[]; };
+#endif
 
 void main() {
-    int x0 = int(gl_GlobalInvocationID.x) * OUT, y = int(gl_GlobalInvocationID.y);
-    if (x0 >= n || y >= n) return;
-    float yq = (float(y) + 0.5) * delta;
-    float acc[OUT];
-    float xq[OUT];
-    for (int m = 0; m < OUT; ++m) {
-        acc[m] = 0.0;
-        xq[m] = (float(x0 + m) + 0.5) * delta;
+    int id = int(gl_GlobalInvocationID.x);
+    if (id >= items) return;
+    uvec4 it = item[item0 + id];
+    int cell = int(it.x);
+    int i = cell % n, j = cell / n;
+    int k0 = int(it.y & 0xffffu), k1 = int(it.y >> 16), q0 = int(it.z & 0xffffu),
+        q1 = int(it.z >> 16);
+    vec4 s = texelFetch(surface_tex, ivec2(i, j), 0);
+    float h = texelFetch(h_tex, ivec2(i, j), 0).x;
+    float xs = (float(i) + 0.5) * delta, ys = (float(j) + 0.5) * delta;
+#ifdef NORM_SUM
+    float sum = 0.0, r2;
+    for (int k = k0; k <= k1; ++k) {
+        float py = (float(k) + 0.5) * delta - ys;
+        for (int q = q0; q <= q1; ++q) sum += weight(vec2((float(q) + 0.5) * delta - xs, py), h, s.xyz, r2);
     }
-    const int ibase = x0 - offset.x - radius; // the first cell of floor point x0's window
-    int jlo = max(0, y - offset.y - radius), jhi = min(n - 1, y - offset.y + radius);
-    for (int j = jlo; j <= jhi; ++j) {
-        float py = yq - (float(j) + 0.5) * delta;
-        cell_terms w[OUT];
-        for (int m = 0; m < OUT - 1; ++m) w[m + 1] = cell_at(ibase + m, j);
-        for (int k = 0; k <= 2 * radius; ++k) {
-            for (int m = 0; m < OUT - 1; ++m) w[m] = w[m + 1];
-            w[OUT - 1] = cell_at(ibase + k + OUT - 1, j);
-            for (int m = 0; m < OUT; ++m) {
-                float r2;
-                float wgt = weight(vec2(xq[m] - w[m].xc, py), w[m].h, w[m].lt, r2);
+    if (sum != 0.0) atomicAdd(total[cell], sum);
+#else
+    float fa = s.w * (delta * delta);
+    if (!(fa > 0.0)) return;
+    for (int k = k0; k <= k1; ++k) {
+        float py = (float(k) + 0.5) * delta - ys;
+        for (int q = q0; q <= q1; ++q) {
+            float r2;
+            float w = weight(vec2((float(q) + 0.5) * delta - xs, py), h, s.xyz, r2);
+            if (w == 0.0) continue;
 #ifdef ABSORPTION
-                wgt *= exp(-eps * sqrt(r2));
+            w *= exp(-eps * sqrt(r2));
 #endif
-                acc[m] += w[m].f * wgt;
-            }
+            atomicAdd(e[k * n + q], fa * w);
         }
     }
-    for (int m = 0; m < OUT; ++m)
-        if (x0 + m < n) e[y * n + x0 + m] = acc[m] * (delta * delta);
+#endif
 }
 #endif

@@ -41,6 +41,8 @@ struct gl_resources {
     buffer taps;      // float kernel taps
     buffer tables8;   // paper8's lookup tables and its 256 levels k / 255
     buffer reduce;    // small reductions (the exact window's displacement)
+    buffer exact_items; // exact: work items (cell, a band of its cone box), uvec4 each
+    std::vector<int> exact_chunks; // exact: the first item of each dispatch, then the count
     buffer rgb;       // packed RGB8 of the tone-mapped frame
     buffer tone_table; // the tone map's ramp table, for table_exposure / table_gamma
     double table_exposure = -1, table_gamma = -1;
@@ -59,9 +61,11 @@ void run_surface(gl_resources& r, const frame_inputs& in);
 // then the separable Gaussian blur into r.e.
 void run_splat_deposit(gl_resources& r, const frame_inputs& in, bool blur_follows);
 void run_splat_blur(gl_resources& r, const frame_inputs& in);
-// Exact: the window of exact_window_for(), from the surface terms read back;
-// in thin water the footprint normalisation of F (in place in r.surface);
-// then the gather per floor point into r.e.
+// Exact: the window of exact_window_for() (stats only) and every cell's cone
+// box (exact_cell_boxes(), as work items in r.exact_items), from the surface
+// terms read back; in thin water the footprint normalisation of F (in place
+// in r.surface); then each cell's deposit over its box into r.e (float
+// atomics), in dispatches of bounded size.
 exact_window exact_window_gl(gl_resources& r, const frame_inputs& in);
 void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_window& w);
 void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w);

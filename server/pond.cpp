@@ -287,7 +287,7 @@ shared_msg pond::encode(backend& b, const frame& f, view v, int size, const came
     return out;
 }
 
-void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
+pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
     std::unique_lock lk(mu_);
     int max_fps = 0;
     for (auto it = viewers_.begin(); it != viewers_.end();) {
@@ -299,11 +299,12 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
         ++it;
     }
     if (viewers_.empty() && !empty_since_) empty_since_ = now;
-    if (max_fps == 0) return; // nobody is watching
+    if (max_fps == 0) return step_result::idle; // nobody is watching
     auto period = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / max_fps));
 
     bool changed = version_ != rendered_version_;
     bool still = last_frame_ && last_flat_ && !changed; // a flat pond where nothing changed
+    bool rendered = false;
     if (!still && now >= next_due_) {
         double t = pond_time_locked(now);
         prune_locked(t);
@@ -327,7 +328,7 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
             lk.lock();
             next_due_ = now + std::chrono::seconds(1);
             next_wake = std::min(next_wake, next_due_);
-            return;
+            return step_result::failed;
         }
         double total = f.total_ms();
         server_metrics().frame_rendered(total, f.times);
@@ -357,8 +358,9 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
         ++frame_no_;
         last_meta_["frame"] = frame_no_;
         rendered_version_ = ver;
+        rendered = true;
     }
-    if (!last_frame_) return;
+    if (!last_frame_) return step_result::idle;
 
     // Hand the frame to every viewer that has not got it and may have it now.
     std::map<look, std::pair<camera_desc, std::vector<std::shared_ptr<viewer_sink>>>> groups;
@@ -409,6 +411,7 @@ void pond::step(backend& b, steady_clock::time_point now, steady_clock::time_poi
         }
         for (auto& s : group.second) s->deliver_frame(msg, frame_no);
     }
+    return rendered ? step_result::rendered : step_result::idle;
 }
 
 std::shared_ptr<pond> pond_registry::get_or_create(const std::string& name) {

@@ -75,7 +75,9 @@ class pond {
 
     // Render thread only: renders when due and hands the frame to the viewers
     // that should get it. Lowers `next_wake` to when it next needs the thread.
-    void step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake);
+    // Says whether it rendered, had nothing due, or the backend failed the render.
+    enum class step_result { idle, rendered, failed };
+    step_result step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake);
     // For the registry's sweep: when the last viewer left (nullopt: has viewers).
     std::optional<steady_clock::time_point> empty_since() const;
 

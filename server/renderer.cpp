@@ -2,6 +2,7 @@
 #include "renderer.h"
 
 #include "log.h"
+#include "metrics.h"
 #include "select.h"
 
 namespace pond {
@@ -74,6 +75,23 @@ std::string renderer::note() const {
     return note_;
 }
 
+// A GL backend that keeps failing while it runs (a lost context, a driver
+// fault) is replaced by the CPU backend, which cannot lose a context: the
+// ponds go on streaming, /readyz and the log say why.
+void renderer::fall_back_to_cpu(std::unique_ptr<backend>& b) {
+    const std::string why = "GL failed " + std::to_string(gl_failures_) +
+                            " renders in a row; using the CPU backend";
+    log_line("renderer: " + why);
+    server_metrics().error("gl_fallback");
+    b.reset(); // the GL context dies on the thread that made it
+    b = make_cpu_backend();
+    gl_failures_ = 0;
+    std::lock_guard lk(mu_);
+    backend_name_ = b->name();
+    renderer_name_ = b->renderer();
+    note_ = why;
+}
+
 void renderer::run(std::function<void(const std::string&)> on_failure) {
     std::unique_ptr<backend> b;
     try {
@@ -115,7 +133,15 @@ void renderer::run(std::function<void(const std::string&)> on_failure) {
         auto now = steady_clock::now();
         auto next_wake = now + std::chrono::seconds(1);
         if (ponds_) {
-            for (auto& p : ponds_->all()) p->step(*b, now, next_wake);
+            int failed = 0, rendered = 0;
+            for (auto& p : ponds_->all()) {
+                pond::step_result r = p->step(*b, now, next_wake);
+                failed += r == pond::step_result::failed;
+                rendered += r == pond::step_result::rendered;
+            }
+            if (rendered) gl_failures_ = 0;
+            gl_failures_ += failed;
+            if (gl_failures_ >= gl_failures_before_fallback && b->name() == "gl") fall_back_to_cpu(b);
             if (now >= next_sweep) {
                 ponds_->sweep(now);
                 next_sweep = now + std::chrono::seconds(1);

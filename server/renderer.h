@@ -43,6 +43,7 @@ class renderer {
 
   private:
     void run(std::function<void(const std::string&)> on_failure);
+    void fall_back_to_cpu(std::unique_ptr<backend>& b);
     void run_rest_worker(int index);
 
     const std::string which_;
@@ -60,6 +61,8 @@ class renderer {
     bool kicked_ = false;
     std::atomic<bool> ready_{false};
     std::string backend_name_, renderer_name_, note_;
+    int gl_failures_ = 0; // pond renders failed since the last one that worked (render thread)
+    static constexpr int gl_failures_before_fallback = 3;
 };
 
 } // namespace pond

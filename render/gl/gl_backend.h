@@ -11,7 +11,8 @@
 //   gl->render_rgb8(rq, display, rgb);         // tone-mapped on the GPU
 //
 // Environment: POND_EGL_DEVICE=N picks EGL device N (see list_egl_devices());
-// POND_GL_FAIL=1 makes make_gl_backend throw (a fault switch for tests).
+// POND_GL_FAIL=1 makes make_gl_backend throw, POND_GL_FAIL_AFTER=N makes every
+// render after the first N throw, as a lost context would (fault switches for tests).
 #pragma once
 
 #include "core/backend.h"

@@ -34,6 +34,7 @@ if(POND_SYSTEM_PYTHON)
     set_tests_properties(server.py.${t} PROPERTIES TIMEOUT 120 LABELS server)
   endforeach()
   foreach(t viewer_reset_mid_frame half_open_connections slowloris gl_failure_falls_back_to_cpu
+            gl_lost_while_running_falls_back_to_cpu
             sigterm_while_streaming restart_viewers_reconnect)
     add_test(NAME server.fault.${t}
              COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py

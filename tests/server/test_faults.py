@@ -230,6 +230,40 @@ async def gl_failure_falls_back_to_cpu():
     assert p.returncode == 1 and "no renderer" in p.stderr, p.stderr
 
 
+async def gl_lost_while_running_falls_back_to_cpu():
+    """POND_GL_FAIL_AFTER=N (render/gl/gl_backend.cpp): the GL backend works for
+    N frames, then every render fails as on a lost context. The render thread
+    swaps in the CPU backend after three failures in a row: the viewer's
+    stream goes on (its frames now say cpu), /readyz and the log say why."""
+    s = server(backend="gl", env={"POND_GL_FAIL_AFTER": "4"})
+    try:
+        r = get_json(s.url + "/readyz")
+        assert r["backend"] == "gl", r
+        v = await Viewer.join(s, pond="lost", size=64, fps=30)
+        await v.send({"type": "impulse", "x": 0.5, "y": 0.5})
+        backends = []
+        t0 = time.time()
+        while time.time() - t0 < 30 and backends.count("cpu") < 3:
+            meta, png = await v.next_frame(timeout=10)
+            backends.append(meta["backend"])
+            assert decode_png(png).shape == (64, 64, 3)
+        print("frame backends:", backends)
+        assert backends[0] == "gl" and backends.count("cpu") >= 3, backends
+        assert backends.index("cpu") > backends.index("gl"), backends
+        r = get_json(s.url + "/readyz")
+        print("readyz:", r)
+        assert r["ready"] is True and r["backend"] == "cpu" and "GL failed" in r["note"], r
+        lost = [l for l in s.log if "using the CPU backend" in l]
+        assert lost, s.log
+        await v.close()
+    finally:
+        rc, _ = s.stop()
+    assert rc == 0, rc
+    lines = unexpected(s.log)
+    # The three failed renders are logged as errors, and nothing else.
+    assert all("render failed" in l and "POND_GL_FAIL_AFTER" in l for l in lines), lines
+
+
 async def sigterm_while_streaming():
     """SIGTERM with 8 viewers streaming and a REST render in flight: the render
     is answered in full, every viewer gets 1001 going_away, exit 0 within 5 s."""

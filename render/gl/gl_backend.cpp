@@ -231,7 +231,8 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             else gl::run_exact_normalise(res, in, *window);
             t.end();
             if (name == "exact")
-                f.stats["exact_window"] = {{"radius_cells", window->radius},
+                f.stats["exact_window"] = {{"gl_pass", res.exact_gather ? "gather" : "deposit"},
+                                           {"radius_cells", window->radius},
                                            {"lobe_radius_m", window->lobe_radius},
                                            {"max_displacement_m", window->max_displacement}};
         } else if (name == "splat.deposit") {

@@ -129,6 +129,7 @@ TEST_CASE("GL exact matches the CPU with a window of hundreds of cells") {
         WARN("slanted 20 degrees, 320^2: window radius " << radius << ", relative RMS " << rms << ", GL "
                                                         << gl_ms << " ms");
     CHECK(old_loop > 2 * 65535);
+    CHECK(g.stats["exact_window"]["gl_pass"] == "deposit"); // not the gather, kept for small windows
     CHECK(all_finite_nonnegative(g.e));
     CHECK(rms <= 1e-4);
 }

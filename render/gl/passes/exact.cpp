@@ -22,6 +22,14 @@ constexpr long long item_pairs = 4096;
 constexpr long long dispatch_pairs = 1LL << 24;
 // Work groups per dispatch along x (GL guarantees 65535), 64 items each.
 constexpr long long max_items_per_dispatch = 65535LL * 64;
+// The gather's loop iterations per invocation, at most (rows times window
+// columns, with margin under llvmpipe's 65535).
+constexpr long long gather_loop_limit = 60000;
+// A deposited pair (a float atomic) costs about 7 gathered pairs on llvmpipe
+// (256^2 default pond: 2.8e7 deposited pairs in ~280 ms, 1.3e8 gathered in
+// ~200 ms): the gather is taken while its window holds at most this many
+// times the pairs of a cell's box.
+constexpr double gather_vs_deposit = 6;
 
 const program& exact_program(gl_resources& r, const frame_inputs& in,
                              std::vector<std::string> defines) {
@@ -59,6 +67,13 @@ void clear_floats(buffer& b, std::size_t count) {
 
 } // namespace
 
+bool exact_uses_gather(const exact_window& w, int n, double delta) {
+    const long long side = 2LL * w.radius + 1;
+    if (std::min<long long>(side, n) * (side + 2) > gather_loop_limit) return false;
+    const double box = 2 * w.lobe_radius * 1.01 / delta + 3; // a cell's box, cells a side
+    return static_cast<double>(side) * static_cast<double>(side) <= gather_vs_deposit * box * box;
+}
+
 exact_window exact_window_gl(gl_resources& r, const frame_inputs& in) {
     const int n = in.n;
     if (n > 65535) throw std::invalid_argument("gl exact: grid above 65535 (work items pack 16-bit indices)");
@@ -85,13 +100,15 @@ exact_window exact_window_gl(gl_resources& r, const frame_inputs& in) {
     method_inputs mi{in.s,   h,        st, in.host.pattern, in.fl, in.host.lobe, in.delta,
                      in.host.absorption, in.host.normalise_footprints};
     const exact_window w = exact_window_for(mi);
+    r.exact_gather = exact_uses_gather(w, n, in.delta);
+    r.exact_chunks.assign(1, 0);
+    if (r.exact_gather && !in.host.normalise_footprints) return w; // no boxes needed
 
     // Work items: each lit cell's box, in bands of rows of at most item_pairs pairs.
     const std::vector<exact_cell_box> boxes = exact_cell_boxes(mi);
     std::vector<GLuint> items;
     items.reserve(cells * 4);
     std::vector<int>& chunks = r.exact_chunks;
-    chunks.assign(1, 0);
     long long pairs = 0;
     for (std::size_t c = 0; c < cells; ++c) {
         const exact_cell_box& b = boxes[c];
@@ -136,7 +153,43 @@ void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_wi
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
 }
 
-void run_exact(gl_resources& r, const frame_inputs& in, const exact_window&) {
+namespace {
+
+// The gather over the square window, in bands of floor rows of at most
+// dispatch_pairs pairs.
+void run_exact_gather(gl_resources& r, const frame_inputs& in, const exact_window& w) {
+    const int n = in.n;
+    std::vector<std::string> defines{"GATHER"};
+    if (in.host.absorption) defines.push_back("ABSORPTION");
+    const program& prog = exact_program(r, in, defines);
+    prog.set("offset", w.offset_x, w.offset_y);
+    prog.set("radius", w.radius);
+    r.h.bind_sampler(0);
+    r.surface.bind_sampler(1);
+    r.e.ensure(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) * sizeof(float));
+    r.e.bind(GL_SHADER_STORAGE_BUFFER, 0);
+    const long long side = 2LL * w.radius + 1;
+    const long long row_pairs = static_cast<long long>(n) * std::min<long long>(side, n) * side;
+    int band = static_cast<int>(std::clamp<long long>(dispatch_pairs / row_pairs, 1, n));
+    band = std::min(n, (band + 7) / 8 * 8); // whole work groups
+    constexpr int out = 8; // OUT of exact.glsl's GATHER: floor points per invocation
+    for (int y0 = 0; y0 < n; y0 += band) {
+        const int y1 = std::min(n, y0 + band);
+        prog.set("y0", y0);
+        prog.set("y1", y1);
+        prog.dispatch((n + out - 1) / out, y1 - y0);
+        glFinish(); // one bounded job at a time
+    }
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+}
+
+} // namespace
+
+void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w) {
+    if (r.exact_gather) {
+        run_exact_gather(r, in, w);
+        return;
+    }
     std::vector<std::string> defines{"DEPOSIT"};
     if (in.host.absorption) defines.push_back("ABSORPTION");
     clear_floats(r.e, static_cast<std::size_t>(in.n) * static_cast<std::size_t>(in.n));

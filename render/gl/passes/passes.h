@@ -43,6 +43,7 @@ struct gl_resources {
     buffer reduce;    // small reductions (the exact window's displacement)
     buffer exact_items; // exact: work items (cell, a band of its cone box), uvec4 each
     std::vector<int> exact_chunks; // exact: the first item of each dispatch, then the count
+    bool exact_gather = false; // exact: this frame gathers (exact_uses_gather) instead of depositing
     buffer rgb;       // packed RGB8 of the tone-mapped frame
     buffer tone_table; // the tone map's ramp table, for table_exposure / table_gamma
     double table_exposure = -1, table_gamma = -1;
@@ -66,6 +67,11 @@ void run_splat_blur(gl_resources& r, const frame_inputs& in);
 // terms read back; in thin water the footprint normalisation of F (in place
 // in r.surface); then each cell's deposit over its box into r.e (float
 // atomics), in dispatches of bounded size.
+// A small window is gathered per floor point instead (cheaper on llvmpipe,
+// whose float atomics cost ~7 gathered pairs each): where the gather's loop
+// per invocation stays under gather_loop_limit and its window holds at most
+// gather_vs_deposit times a cell's box (exact.cpp).
+bool exact_uses_gather(const exact_window& w, int n, double delta);
 exact_window exact_window_gl(gl_resources& r, const frame_inputs& in);
 void run_exact_normalise(gl_resources& r, const frame_inputs& in, const exact_window& w);
 void run_exact(gl_resources& r, const frame_inputs& in, const exact_window& w);

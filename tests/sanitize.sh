@@ -10,6 +10,15 @@
 # Excluded (each for a reason, none for a finding):
 #   deploy.*   the container test builds an image with the release preset;
 #              it runs no sanitized code.
+#   the tests whose pass condition is a speed: a frame rate, a latency or a
+#   deadline measured on the release build (server.soak: fast viewers keep
+#   90% of their rate; slow_viewer_does_not_slow_others: 90% of 30 fps;
+#   two_viewers_see_the_same_frames: 10 frames in common in a fixed time;
+#   sigterm_while_streaming: a 320^2 exact render answered within the 5 s
+#   grace period; browser: frames within 15 s). A Debug ASan build runs
+#   5-20x slower, so they fail on speed alone (2026-12-16: no sanitizer
+#   report in any of them, docs/reliability.md). Every other server test,
+#   the fault tests and the fuzz replays run sanitized.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,4 +30,6 @@ grep -q 'add_subdirectory(fuzz)' tests/CMakeLists.txt ||
 
 cmake --preset asan -DPOND_BUILD_TESTS=ON "${hook[@]}" >/dev/null
 cmake --build --preset asan -j "${POND_JOBS:-$(nproc)}"
-ctest --preset asan -j "${POND_CTEST_JOBS:-2}" -E '^deploy' "$@"
+speed='^deploy|^server\.soak$|^server\.py\.(slow_viewer_does_not_slow_others|two_viewers_see_the_same_frames)$'
+speed+='|^server\.fault\.sigterm_while_streaming$|^browser$'
+ctest --preset asan -j "${POND_CTEST_JOBS:-2}" -E "$speed" "$@"

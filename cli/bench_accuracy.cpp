@@ -273,7 +273,8 @@ int accuracy_command(const args& a) {
                     r.median_ms = time_it(b, q, f, r.runs);
                     r.err = compare(f.e, ref);
                     r.has_error = true;
-                    if (m == method::paper && kernel == base.kernel) paper_frames[bname] = f.e;
+                    if (m == method::paper && kernel == base.kernel && r.targets == "float32")
+                        paper_frames[bname] = f.e; // paper8 is compared with this one
                     if (m == method::paper8 && paper_frames.count(bname))
                         r.vs_paper = compare(f.e, paper_frames[bname]).rel_rms;
                 } catch (const std::exception& e) {

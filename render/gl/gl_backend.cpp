@@ -35,6 +35,27 @@ std::string display_key(const display_desc& d) {
            (d.stretch ? "1" : "0");
 }
 
+// The tone map's parameters for a display; with `stretch`, the p1 and p99
+// percentiles of E taken on the host, as tonemap_caustics() takes them.
+gl::tonemap_params tonemap_params_for(const display_desc& d, double e_flat, const field* e_host) {
+    gl::tonemap_params p;
+    p.e_flat = e_flat;
+    p.exposure = d.exposure;
+    p.gamma = d.gamma;
+    if (d.stretch && e_host && !e_host->empty()) {
+        const float inv = static_cast<float>(1.0 / (e_flat > 0 ? e_flat : 1.0));
+        std::vector<float> v(e_host->v);
+        auto at = [&](double q) {
+            auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+            std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+            return v[k] * inv;
+        };
+        float p1 = at(0.01), p99 = at(0.99);
+        if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
+    }
+    return p;
+}
+
 } // namespace
 
 struct gl_backend::impl {
@@ -101,22 +122,7 @@ void gl_backend::impl::upload_pattern(const render_request& rq, const scene& s) 
 void gl_backend::impl::tonemap_and_read(int n, double e_flat, const display_desc& d,
                                         const gl::buffer& e, const field* e_host,
                                         gl::pass_timer& t, std::vector<std::uint8_t>& rgb) {
-    gl::tonemap_params p;
-    p.e_flat = e_flat;
-    p.exposure = d.exposure;
-    p.gamma = d.gamma;
-    if (d.stretch && e_host && !e_host->empty()) {
-        // The percentiles as tonemap_caustics() takes them: on the host.
-        const float inv = static_cast<float>(1.0 / (e_flat > 0 ? e_flat : 1.0));
-        std::vector<float> v(e_host->v);
-        auto at = [&](double q) {
-            auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-            std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-            return v[k] * inv;
-        };
-        float p1 = at(0.01), p99 = at(0.99);
-        if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
-    }
+    gl::tonemap_params p = tonemap_params_for(d, e_flat, e_host);
     t.begin("tonemap");
     gl::run_tonemap(res, n, p, e);
     t.end();
@@ -353,21 +359,7 @@ rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const c
     }
     const int n = h->n();
     const view_setup v = make_view_setup(s, c, f.h.empty() ? h_host : f.h, size);
-    gl::tonemap_params p;
-    p.e_flat = f.e_flat;
-    p.exposure = d.exposure;
-    p.gamma = d.gamma;
-    if (d.stretch && !f.e.empty()) { // the percentiles as tonemap_caustics() takes them
-        const float inv = static_cast<float>(1.0 / (f.e_flat > 0 ? f.e_flat : 1.0));
-        std::vector<float> ev(f.e.v);
-        auto at = [&](double q) {
-            auto k = static_cast<std::size_t>(q * static_cast<double>(ev.size() - 1));
-            std::nth_element(ev.begin(), ev.begin() + static_cast<long>(k), ev.end());
-            return ev[k] * inv;
-        };
-        float p1 = at(0.01), p99 = at(0.99);
-        if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
-    }
+    gl::tonemap_params p = tonemap_params_for(d, f.e_flat, &f.e);
     gl::run_tonemap(m.res, n, p, *e);
     gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_floor, m.view_out);
     std::vector<std::uint32_t> rgba(static_cast<std::size_t>(v.width) * v.height);

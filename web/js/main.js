@@ -45,6 +45,7 @@ const frames = new FrameView($('view'), {
     latency.onDrawn(meta, receivedAt, drawnAt);
     fps.tick(drawnAt);
     showFrame(meta);
+    showLatency();
   },
   ack: (frame) => conn.send({ type: 'ack', frame }),
 });
@@ -218,13 +219,20 @@ function showFrame(meta) {
   $('view').dataset.frame = meta.frame;
 }
 
-setInterval(() => {
-  $('fps').textContent = state.connection === 'live' ? fmt(fps.value(), 3) : '–';
+// The latency figures change only when a frame is drawn, so they are shown
+// then (a click's figure appears with the frame that carries it); the timer
+// also refreshes them after a reset.
+function showLatency() {
   const last = latency.last;
   $('latency').textContent = last ? `${Math.round(last.frame)} ms` : '–';
   $('latency-screen').textContent = last && last.screen != null ? `${Math.round(last.screen)} ms` : '–';
   const med = latency.median('frame');
   $('latency').title = med != null ? `median of the last ${latency.samples.length}: ${Math.round(med)} ms` : '';
+}
+
+setInterval(() => {
+  $('fps').textContent = state.connection === 'live' ? fmt(fps.value(), 3) : '–';
+  showLatency();
   $('skipped').textContent = String(frames.skipped);
 }, 250);
 

@@ -310,6 +310,9 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         prune_locked(t);
         scene snap = scene_;
         snap.time = t;
+        // An impulse that starts after t leaves this frame flat, yet the pond is
+        // not still: it must be rendered again when the impulse begins.
+        bool no_impulses = snap.impulses.empty();
         std::vector<std::uint64_t> ids = ids_;
         std::uint64_t ver = version_, epoch = impulse_epoch_;
         last_render_ = now;
@@ -343,7 +346,7 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         }
         nlohmann::json passes = nlohmann::json::array();
         for (auto& p : f.times) passes.push_back({{"name", p.name}, {"ms", p.ms}});
-        last_flat_ = f.plan.flat;
+        last_flat_ = f.plan.flat && no_impulses;
         last_meta_ = {{"type", "frame"},
                       {"time", t},
                       {"method", std::string(to_string(f.plan.meth))},

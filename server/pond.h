@@ -117,7 +117,7 @@ class pond {
     // Render thread only (no lock): the last frame and its encodings.
     std::shared_ptr<const frame> last_frame_;
     nlohmann::json last_meta_;
-    bool last_flat_ = false;
+    bool last_flat_ = false; // the last frame was flat and its scene held no impulse, not even one yet to start
     std::uint64_t frame_impulse_epoch_ = 0;
     scene last_scene_; // the scene of last_frame_ (the scene view needs its geometry)
     using look = std::tuple<int, int, std::string>; // view, size, camera (scene view only)

@@ -135,7 +135,10 @@ void renderer::run(std::function<void(const std::string&)> on_failure) {
         if (ponds_) {
             int failed = 0, rendered = 0;
             for (auto& p : ponds_->all()) {
-                pond::step_result r = p->step(*b, now, next_wake);
+                // Each pond reads the clock when its turn comes: the ponds before
+                // it took time to render, and an impulse added meanwhile must not
+                // lie in the future of this pond's frame.
+                pond::step_result r = p->step(*b, steady_clock::now(), next_wake);
                 failed += r == pond::step_result::failed;
                 rendered += r == pond::step_result::rendered;
             }

@@ -18,6 +18,12 @@ add_dependencies(server_test pond-server)
 add_test(NAME server.beast COMMAND server_test)
 set_tests_properties(server.beast PROPERTIES TIMEOUT 180 LABELS server)
 
+# The pond's render scheduling in process (pond::step), with the CPU backend.
+add_executable(pond_test pond_test.cpp)
+target_link_libraries(pond_test PRIVATE pond_test_main pond_server)
+add_test(NAME server.pond COMMAND pond_test)
+set_tests_properties(server.pond PROPERTIES TIMEOUT 60 LABELS server)
+
 find_program(POND_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(POND_SYSTEM_PYTHON)
   set(cli_arg "")

@@ -1,0 +1,79 @@
+// pond_test.cpp: a pond's render scheduling (pond::step) in process, with the
+// real CPU backend and a viewer that records what it is handed. The timings
+// that matter here (a render thread whose clock reading is older than the
+// newest impulse) are set up exactly instead of waited for.
+#include "core/backend.h"
+#include "pond.h"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <memory>
+#include <thread>
+#include <vector>
+
+using namespace std::chrono_literals;
+
+namespace {
+
+// Keeps every frame it is handed; never slow.
+class recording_viewer : public pond::viewer_sink {
+  public:
+    void deliver_frame(pond::shared_msg msg, std::uint64_t frame_no) override {
+        frames.push_back({std::move(msg), frame_no});
+    }
+    void deliver_text(pond::shared_msg) override {}
+    bool wants_frame() const override { return true; }
+    void frame_skipped() override {}
+
+    // The metadata of frame k (proto/ws: a 4-byte little-endian length, then JSON).
+    nlohmann::json meta(std::size_t k) const {
+        const std::string& m = *frames.at(k).first;
+        REQUIRE(m.size() >= 4);
+        std::uint32_t n = 0;
+        for (int i = 3; i >= 0; --i) n = (n << 8) | std::uint8_t(m[i]);
+        REQUIRE(m.size() >= 4 + n);
+        return nlohmann::json::parse(m.substr(4, n));
+    }
+
+    std::vector<std::pair<pond::shared_msg, std::uint64_t>> frames;
+};
+
+} // namespace
+
+TEST_CASE("an impulse that starts after the frame being rendered is rendered once it has begun", "[pond]") {
+    pond::server_limits lim;
+    pond::pond p("t", lim, [] {});
+    auto viewer = std::make_shared<recording_viewer>();
+    p.join(1, viewer, pond::viewer_prefs{});
+    auto b = pond::make_cpu_backend();
+    auto wake = pond::steady_clock::now() + 1s;
+
+    // The calm pond's first frame; a flat pond with nothing in it is then still.
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(viewer->frames.size() == 1);
+    CHECK(viewer->meta(0)["plan"]["flat"] == true);
+    std::this_thread::sleep_for(50ms); // past the frame period
+    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::idle);
+
+    // The render thread reads its clock, and a click lands before it steps
+    // this pond (another pond's render took the time in between).
+    auto stale = pond::steady_clock::now();
+    std::this_thread::sleep_for(5ms);
+    auto msg = p.add_impulse(pond::impulse_request{}, 1);
+    REQUIRE(p.step(*b, stale, wake) == pond::pond::step_result::rendered);
+    REQUIRE(viewer->frames.size() == 2);
+    auto m1 = viewer->meta(1);
+    CHECK(m1["time"].get<double>() < msg["t"].get<double>()); // the frame predates the impulse...
+    CHECK(m1["plan"]["flat"] == true);                           // ...so shows nothing of it
+
+    // Once the impulse has begun the pond renders again, and its ripple shows.
+    std::this_thread::sleep_for(50ms);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(viewer->frames.size() == 3);
+    auto m2 = viewer->meta(2);
+    CHECK(m2["time"].get<double>() > msg["t"].get<double>());
+    CHECK(m2["plan"]["flat"] == false);
+    CHECK(m2["plan"]["live_impulses"] == 1);
+}

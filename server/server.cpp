@@ -118,6 +118,12 @@ int run_server(const server_config& cfg) {
     }
     stop_cv.notify_all();
     if (watchdog.joinable()) watchdog.join();
+    // The stop is under way: a repeated SIGTERM (a supervisor asking again)
+    // must not turn it into death by signal once `signals` is gone, which
+    // hands the signals back to their default action.
+    signals.clear();
+    std::signal(SIGINT, SIG_IGN);
+    std::signal(SIGTERM, SIG_IGN);
     rend.stop();
     log_line("stopped");
     return exit_code;

@@ -64,6 +64,13 @@ class Server:
                     return int(line.split()[1])
         return 0
 
+    def wait(self, timeout=10):
+        """Waits for an exit already asked for (a signal sent by the test
+        itself): a second signal would be a second request, not this one."""
+        t0 = time.time()
+        rc = self.proc.wait(timeout=timeout)
+        return rc, time.time() - t0
+
     def stop(self, sig=signal.SIGTERM, timeout=10):
         if self.proc.poll() is None:
             self.proc.send_signal(sig)

@@ -299,13 +299,14 @@ async def sigterm_while_streaming():
             except websockets.ConnectionClosed as c:
                 codes.append(c.code)
         t.join(20)
-        rc, dt = s.stop()
+        rc, _ = s.wait()
+        dt = time.time() - t_term
         print(f"close codes {codes}; REST {result.get('status')} {len(result.get('body', b''))} bytes "
               f"after {result.get('s', 0):.2f} s; exit {rc} after {dt:.2f} s")
         assert codes == [1001] * 8, codes
         assert result.get("end", 0) > t_term, "the REST render was not in flight at SIGTERM (too fast a render)"
         assert result.get("status") == 200 and result["body"][:8] == b"\x89PNG\r\n\x1a\n", (result, s.log)
-        assert rc == 0
+        assert rc == 0 and dt < 5, (rc, dt)
     finally:
         if s.proc.poll() is None:
             s.stop(signal.SIGKILL)

@@ -233,6 +233,7 @@ async def sigterm_closes_viewers_going_away():
     import websockets
     v = await Viewer.join(s, pond="stop", size=64)
     await v.next_frame()
+    t_term = time.time()
     s.proc.send_signal(signal.SIGTERM)
     code = None
     try:
@@ -240,7 +241,8 @@ async def sigterm_closes_viewers_going_away():
             await v.recv(timeout=5)
     except websockets.ConnectionClosed as c:
         code = c.code
-    rc, dt = s.stop()
+    rc, _ = s.wait()
+    dt = time.time() - t_term
     print(f"close code {code}, exit {rc} after {dt:.2f} s")
     assert code == 1001 and rc == 0 and dt < 5
 

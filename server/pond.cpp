@@ -370,10 +370,12 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
     for (auto& [id, v] : viewers_) {
         if (v.prefs.paused || v.last_frame >= frame_no_) continue;
         bool fresh = v.impulse_epoch < frame_impulse_epoch_; // a frame with a new impulse goes at once
-        auto gap = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / v.prefs.fps)) -
-                   std::chrono::milliseconds(2);
-        if (!fresh && now - v.last_sent < gap) {
-            next_wake = std::min(next_wake, v.last_sent + gap);
+        // Each viewer keeps its own schedule at its fps (a late wake-up does
+        // not push every later frame back); 2 ms of slack absorbs jitter.
+        auto period = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / v.prefs.fps));
+        auto slack = std::chrono::milliseconds(2);
+        if (!fresh && now + slack < v.next_send) {
+            next_wake = std::min(next_wake, v.next_send - slack);
             continue;
         }
         auto sink = v.sink.lock();
@@ -392,7 +394,9 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         g.first = cam;
         g.second.push_back(std::move(sink));
         v.last_frame = frame_no_;
-        v.last_sent = now;
+        // On schedule: one period on; late by more than a period, or sent
+        // early for a fresh impulse: one period from now at the latest.
+        v.next_send = v.next_send + period < now ? now + period : std::min(v.next_send + period, now + period);
         v.impulse_epoch = frame_impulse_epoch_;
     }
     if (!(last_flat_ && version_ == rendered_version_)) next_wake = std::min(next_wake, next_due_);

@@ -85,7 +85,7 @@ class pond {
     struct viewer_entry {
         std::weak_ptr<viewer_sink> sink;
         viewer_prefs prefs;
-        steady_clock::time_point last_sent{};
+        steady_clock::time_point next_send{}; // when its next frame is due (its own fps)
         std::uint64_t last_frame = 0;       // frame number last handed over
         std::uint64_t impulse_epoch = 0;    // newest impulse it has seen in a frame
         std::uint64_t skipped_frame = 0;    // frame number last counted as dropped for it

@@ -17,6 +17,7 @@ namespace http = beast::http;
 namespace {
 
 constexpr std::size_t text_queue_limit = 256; // broadcasts and replies waiting; oldest dropped past this
+constexpr auto close_handshake_timeout = std::chrono::seconds(1); // waiting for the peer's close frame
 constexpr std::size_t ack_window = 2;         // frames written and not yet acked, in ack mode
 constexpr auto hello_deadline = std::chrono::seconds(10);
 
@@ -50,15 +51,23 @@ websocket_session::~websocket_session() {
     server_metrics().viewers = --state_->viewers;
 }
 
+// Beast's suggested server timeouts (keep-alive pings) with the idle time
+// from limits.ws_idle_timeout_s and the given handshake (opening or closing) time.
+static websocket::stream_base::timeout timeouts(const server_limits& lim,
+                                               std::chrono::steady_clock::duration handshake) {
+    auto to = websocket::stream_base::timeout::suggested(beast::role_type::server);
+    to.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(lim.ws_idle_timeout_s));
+    to.handshake_timeout = handshake;
+    return to;
+}
+
 void websocket_session::run(http::request<http::string_body> req) {
     session_id_ = state_->add_session(weak_from_this());
     // Beast's suggested server timeouts (handshake 30 s, keep-alive pings),
     // with the idle time from limits.ws_idle_timeout_s (default 300 s, as suggested):
     // a half-open viewer that answers no ping is closed after it.
-    auto to = websocket::stream_base::timeout::suggested(beast::role_type::server);
-    to.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(state_->cfg.limits.ws_idle_timeout_s));
-    ws_.set_option(to);
+    ws_.set_option(timeouts(state_->cfg.limits, std::chrono::seconds(30)));
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
         res.set(http::field::server, "pond");
     }));
@@ -313,6 +322,10 @@ void websocket_session::do_close(websocket::close_code code, const std::string& 
     texts_.clear();
     frame_slot_.reset();
     timer_.cancel();
+    // The peer's close frame is awaited for a second, not Beast's suggested
+    // 30 s: a viewer that no longer reads must not hold a shutdown (or a
+    // socket the server has given up on) until the grace period runs out.
+    ws_.set_option(timeouts(state_->cfg.limits, close_handshake_timeout));
     ws_.async_close(websocket::close_reason(code, reason),
                     beast::bind_front_handler(&websocket_session::on_close, shared_from_this()));
 }

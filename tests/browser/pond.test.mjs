@@ -211,9 +211,8 @@ test('after a server restart on the same port the page reconnects and frames flo
   await waitFor(page, () => document.getElementById('conn').dataset.state === 'reconnecting', null, { what: 'the page to notice' });
   const txt = await page.textContent('#conn-text');
   assert.match(txt, /reconnect/);
-  await sleep(1500); // a couple of failed tries: the backoff grows
-  const attempts = await page.evaluate(() => window.pond.conn.attempt);
-  assert.ok(attempts >= 2, `only ${attempts} reconnect attempts in 1.5 s`);
+  // A couple of failed tries while the server is down (the first back-off is 0.4-0.6 s).
+  await waitFor(page, () => window.pond.conn.attempt >= 2, null, { timeout: 5000, what: 'two reconnect attempts' });
   const t0 = Date.now();
   await server.start();
   await waitFor(page, (c) => window.pond.conn.connects > c && window.pond.state.connection === 'live', connects0, {

@@ -52,5 +52,7 @@ if(POND_SYSTEM_PYTHON)
   add_test(NAME server.soak
            COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/soak.py
                    --server $<TARGET_FILE:pond-server> --seconds 100 --warmup 50)
-  set_tests_properties(server.soak PROPERTIES TIMEOUT 180 LABELS "server;soak")
+  # Its pass mark compares viewers' frame rates with a baseline taken earlier:
+  # nothing else may share the cores meanwhile.
+  set_tests_properties(server.soak PROPERTIES TIMEOUT 180 LABELS "server;soak" RUN_SERIAL TRUE)
 endif()

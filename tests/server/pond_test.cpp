@@ -6,10 +6,9 @@
 #include "pond.h"
 
 #include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
-
 #include <chrono>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
 
@@ -32,7 +31,8 @@ class recording_viewer : public pond::viewer_sink {
         const std::string& m = *frames.at(k).first;
         REQUIRE(m.size() >= 4);
         std::uint32_t n = 0;
-        for (int i = 3; i >= 0; --i) n = (n << 8) | std::uint8_t(m[i]);
+        for (int i = 3; i >= 0; --i)
+            n = (n << 8) | std::uint8_t(m[i]);
         REQUIRE(m.size() >= 4 + n);
         return nlohmann::json::parse(m.substr(4, n));
     }
@@ -42,7 +42,8 @@ class recording_viewer : public pond::viewer_sink {
 
 } // namespace
 
-TEST_CASE("an impulse that starts after the frame being rendered is rendered once it has begun", "[pond]") {
+TEST_CASE("an impulse that starts after the frame being rendered is rendered once it has begun",
+          "[pond]") {
     pond::server_limits lim;
     pond::pond p("t", lim, [] {});
     auto viewer = std::make_shared<recording_viewer>();
@@ -66,7 +67,7 @@ TEST_CASE("an impulse that starts after the frame being rendered is rendered onc
     REQUIRE(viewer->frames.size() == 2);
     auto m1 = viewer->meta(1);
     CHECK(m1["time"].get<double>() < msg["t"].get<double>()); // the frame predates the impulse...
-    CHECK(m1["plan"]["flat"] == true);                           // ...so shows nothing of it
+    CHECK(m1["plan"]["flat"] == true);                        // ...so shows nothing of it
 
     // Once the impulse has begun the pond renders again, and its ripple shows.
     std::this_thread::sleep_for(50ms);

@@ -698,7 +698,7 @@ TEST_CASE("hostile WebSocket input: errors or a close with a reason, the server 
 TEST_CASE("a wrong token, a wrong Origin, too many viewers, too many REST requests", "[server][hostile][auth]") {
     auto dir = std::filesystem::temp_directory_path() / ("pond_limits_" + std::to_string(getpid()));
     std::filesystem::create_directories(dir);
-    std::ofstream(dir / "cfg.json") << R"({"limits":{"max_viewers":3,"impulse_rate":20}})";
+    std::ofstream(dir / "cfg.json") << R"({"limits":{"max_viewers":3,"impulse_rate":5}})";
     server_process srv({"--backend", "cpu", "--token", "s3cret", "--config", (dir / "cfg.json").string()});
     std::string port = std::to_string(srv.port());
     auto status_of_upgrade = [&](const std::string& target, const std::string& origin) {
@@ -745,7 +745,8 @@ TEST_CASE("a wrong token, a wrong Origin, too many viewers, too many REST reques
     }
     CHECK(joined);
 
-    // REST impulses above the rate (20/s per client address here): 429 with Retry-After.
+    // REST impulses above the rate (5/s per client address here, low enough that a slow
+    // sanitizer build still outruns it): 429 with Retry-After.
     int created = 0, limited = 0;
     std::string retry;
     auto t0 = std::chrono::steady_clock::now();
@@ -761,8 +762,8 @@ TEST_CASE("a wrong token, a wrong Origin, too many viewers, too many REST reques
     }
     double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     INFO("created " << created << " limited " << limited << " in " << took << " s");
-    CHECK(created >= 20);                   // the bucket starts full: one second's worth
-    CHECK(created <= 20 + 20 * took + 1);   // then 20 a second
+    CHECK(created >= 5);                  // the bucket starts full: one second's worth
+    CHECK(created <= 5 + 5 * took + 1);   // then 5 a second
     CHECK(limited >= 1);
     CHECK(created + limited == 60);
     CHECK(retry == "1");

@@ -266,14 +266,20 @@ async def gl_lost_while_running_falls_back_to_cpu():
 
 async def sigterm_while_streaming():
     """SIGTERM with 8 viewers streaming and a REST render in flight: the render
-    is answered in full, every viewer gets 1001 going_away, exit 0 within 5 s."""
-    s = server()
+    is answered in full, every viewer gets 1001 going_away, exit 0 within 5 s.
+    The grace period is long (15 s) so that a loaded machine cannot cut the
+    render short; the signal goes a third of the way into it."""
+    s = server(config={"limits": {"shutdown_grace_s": 15}})
     result = {}
+    render_url = s.url + "/api/v1/render?grid=320&method=exact"
+    t0 = time.time()
+    urllib.request.urlopen(render_url, timeout=30).read()
+    render_s = time.time() - t0
 
     def rest():
         t0 = time.time()
         try:
-            r = urllib.request.urlopen(s.url + "/api/v1/render?grid=320&method=exact", timeout=20)
+            r = urllib.request.urlopen(render_url, timeout=30)
             result["status"], result["body"] = r.status, r.read()
         except Exception as e:  # noqa: BLE001
             result["error"] = repr(e)
@@ -288,7 +294,7 @@ async def sigterm_while_streaming():
             await v.next_frame()
         t = threading.Thread(target=rest)
         t.start()
-        await asyncio.sleep(0.3)  # the render is queued or running
+        await asyncio.sleep(min(0.3, render_s / 3))  # the render is queued or running
         t_term = time.time()
         s.proc.send_signal(signal.SIGTERM)
         codes = []
@@ -352,10 +358,13 @@ async def restart_viewers_reconnect():
     await asyncio.sleep(3)
     rc, dt = await asyncio.get_running_loop().run_in_executor(None, s.stop)
     assert rc == 0
+    # The old process is gone: any join from now on reaches the new one, which
+    # may answer before this test has read its "listening" line.
+    cur["restarted"] = True
     await asyncio.sleep(0.5)  # viewers retry against a closed port meanwhile
     t0 = time.time()
     s2 = await asyncio.get_running_loop().run_in_executor(None, lambda: server(port=port))
-    cur["srv"], cur["restarted"] = s2, True
+    cur["srv"] = s2
     try:
         done, pending = await asyncio.wait(tasks, timeout=30)
         for t in pending:

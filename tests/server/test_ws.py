@@ -70,9 +70,11 @@ async def two_viewers_see_the_same_frames():
         imp_b = await b.next_text("impulse")
         assert imp_a == imp_b
         fa, fb = {}, {}
-        for v, d in ((a, fa), (b, fb)):
+        # Viewer a reads 15 frames; then b reads until it is past a's last one
+        # (what b was sent meanwhile waits in its socket). 10 s deadlines.
+        for v, d, done in ((a, fa, lambda: len(fa) >= 15), (b, fb, lambda: fb and max(fb) >= max(fa))):
             t0 = time.time()
-            while time.time() - t0 < 1.0:
+            while not done() and time.time() - t0 < 10.0:
                 kind, m = await v.recv()
                 if kind == "frame":
                     d[m[0]["frame"]] = (m[0]["time"], m[0]["impulses"], m[1])
@@ -121,7 +123,11 @@ BAD = [
 
 
 async def bad_inputs_get_errors_and_the_server_keeps_serving():
-    s = server()
+    # 20 impulses a second (the default is 100): the burst below outruns it
+    # however slow the build (an ASan server takes ~2 ms an impulse).
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as cfg:
+        json.dump({"limits": {"impulse_rate": 20}}, cfg)
+    s = server("--config", cfg.name)
     try:
         v = await Viewer.join(s, pond="bad", size=64)
         # Before hello, anything else is refused.
@@ -163,7 +169,7 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
         except websockets.ConnectionClosed as c:
             closed = c
         assert closed is not None and closed.code == 1008 and "invalid" in closed.reason, closed
-        # Rate limit: more than 100 impulses in a second.
+        # Rate limit: more than this server's 20 impulses in a second.
         w = await Viewer.join(s, pond="rate", size=64)
         for i in range(150):
             await w.send({"type": "impulse", "x": 0.5, "y": 0.5})
@@ -182,6 +188,7 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
         await x.next_frame()
         assert json.loads(urllib.request.urlopen(s.url + "/livez").read())["status"] == "ok"
     finally:
+        os.unlink(cfg.name)
         assert s.stop()[0] == 0
 
 

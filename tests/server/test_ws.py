@@ -254,6 +254,29 @@ async def sigterm_closes_viewers_going_away():
     assert code == 1001 and rc == 0 and dt < 5
 
 
+async def sigterm_does_not_wait_for_a_viewer_that_stopped_reading():
+    """A viewer that no longer reads never answers the close: the server waits
+    1 s for it (not Beast's suggested 30 s, not the 4.5 s grace) and exits 0."""
+    s = server()
+    import websockets
+    ws = await websockets.connect(f"{s.ws_url}?pond=deaf", max_queue=1)
+    try:
+        await ws.send(json.dumps({"type": "hello", "version": 1, "size": 64}))
+        await ws.recv()  # hello: the viewer has joined
+        ws.transport.pause_reading()
+        await asyncio.sleep(0.3)
+        t_term = time.time()
+        s.proc.send_signal(signal.SIGTERM)
+        rc, _ = await asyncio.get_running_loop().run_in_executor(None, s.wait)
+        dt = time.time() - t_term
+        print(f"exit {rc} after {dt:.2f} s with a viewer that stopped reading")
+        assert rc == 0 and 0.9 < dt < 3.5, (rc, dt)
+    finally:
+        ws.transport.abort()
+        if s.proc.poll() is None:
+            s.stop(signal.SIGKILL)
+
+
 def rest_render_matches_pond_render():
     if not ARGS.cli or not os.path.exists(ARGS.cli):
         print("SKIP: no pond CLI binary")

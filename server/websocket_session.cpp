@@ -51,23 +51,19 @@ websocket_session::~websocket_session() {
     server_metrics().viewers = --state_->viewers;
 }
 
-// Beast's suggested server timeouts (keep-alive pings) with the idle time
-// from limits.ws_idle_timeout_s and the given handshake (opening or closing) time.
-static websocket::stream_base::timeout timeouts(const server_limits& lim,
-                                               std::chrono::steady_clock::duration handshake) {
+// Beast's suggested server timeouts (handshake 30 s, keep-alive pings), with
+// the idle time from limits.ws_idle_timeout_s (default 300 s, as suggested).
+static websocket::stream_base::timeout timeouts(const server_limits& lim) {
     auto to = websocket::stream_base::timeout::suggested(beast::role_type::server);
     to.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(lim.ws_idle_timeout_s));
-    to.handshake_timeout = handshake;
     return to;
 }
 
 void websocket_session::run(http::request<http::string_body> req) {
     session_id_ = state_->add_session(weak_from_this());
-    // Beast's suggested server timeouts (handshake 30 s, keep-alive pings),
-    // with the idle time from limits.ws_idle_timeout_s (default 300 s, as suggested):
-    // a half-open viewer that answers no ping is closed after it.
-    ws_.set_option(timeouts(state_->cfg.limits, std::chrono::seconds(30)));
+    // A half-open viewer that answers no ping is closed after the idle time.
+    ws_.set_option(timeouts(state_->cfg.limits));
     ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
         res.set(http::field::server, "pond");
     }));
@@ -325,7 +321,9 @@ void websocket_session::do_close(websocket::close_code code, const std::string& 
     // The peer's close frame is awaited for a second, not Beast's suggested
     // 30 s: a viewer that no longer reads must not hold a shutdown (or a
     // socket the server has given up on) until the grace period runs out.
-    ws_.set_option(timeouts(state_->cfg.limits, close_handshake_timeout));
+    auto to = timeouts(state_->cfg.limits);
+    to.handshake_timeout = close_handshake_timeout;
+    ws_.set_option(to);
     ws_.async_close(websocket::close_reason(code, reason),
                     beast::bind_front_handler(&websocket_session::on_close, shared_from_this()));
 }

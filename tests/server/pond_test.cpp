@@ -6,6 +6,8 @@
 #include "pond.h"
 
 #include <catch2/catch.hpp>
+#include "frame_message.h"
+
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -26,16 +28,7 @@ class recording_viewer : public pond::viewer_sink {
     bool wants_frame() const override { return true; }
     void frame_skipped() override {}
 
-    // The metadata of frame k (proto/ws: a 4-byte little-endian length, then JSON).
-    nlohmann::json meta(std::size_t k) const {
-        const std::string& m = *frames.at(k).first;
-        REQUIRE(m.size() >= 4);
-        std::uint32_t n = 0;
-        for (int i = 3; i >= 0; --i)
-            n = (n << 8) | std::uint8_t(m[i]);
-        REQUIRE(m.size() >= 4 + n);
-        return nlohmann::json::parse(m.substr(4, n));
-    }
+    nlohmann::json meta(std::size_t k) const { return split_frame(*frames.at(k).first).meta; }
 
     std::vector<std::pair<pond::shared_msg, std::uint64_t>> frames;
 };

@@ -9,6 +9,7 @@ import re
 import signal
 import struct
 import subprocess
+import tempfile
 import time
 import urllib.request
 import zlib
@@ -20,9 +21,16 @@ import websockets
 class Server:
     """The real server on 127.0.0.1:0; the port comes from its 'listening on' line."""
 
-    def __init__(self, binary, *args, env=None, port=0):
+    def __init__(self, binary, *args, env=None, port=0, config=None):
+        """config: a dict passed as a --config file (removed once the server is up)."""
         self.binary = binary
         cmd = [binary] if os.path.basename(binary) == "pond-server" else [binary, "serve"]
+        cfg_file = None
+        if config is not None:
+            with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+                json.dump(config, f)
+            cfg_file = f.name
+            args = (*args, "--config", cfg_file)
         e = dict(os.environ)
         e.update(env or {})
         self.proc = subprocess.Popen(cmd + ["--listen", f"127.0.0.1:{port}", *args], stderr=subprocess.PIPE,
@@ -39,6 +47,8 @@ class Server:
             if m:
                 self.port = int(m.group(1))
                 break
+        if cfg_file:
+            os.unlink(cfg_file)  # read at start-up, before "listening on"
         if self.port is None:
             raise RuntimeError("server did not start: " + "".join(self.log))
         import threading
@@ -65,11 +75,9 @@ class Server:
         return 0
 
     def wait(self, timeout=10):
-        """Waits for an exit already asked for (a signal sent by the test
-        itself): a second signal would be a second request, not this one."""
-        t0 = time.time()
-        rc = self.proc.wait(timeout=timeout)
-        return rc, time.time() - t0
+        """The exit status, for an exit already asked for (a signal the test
+        sent itself): a second signal would be a second request, not this one."""
+        return self.proc.wait(timeout=timeout)
 
     def stop(self, sig=signal.SIGTERM, timeout=10):
         if self.proc.poll() is None:

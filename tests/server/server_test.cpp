@@ -12,6 +12,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "frame_message.h"
+
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -167,11 +169,8 @@ struct ws_client {
         ws.read(b);
         std::string s = beast::buffers_to_string(b.data());
         if (!ws.got_binary()) return {false, json::parse(s), ""};
-        REQUIRE(s.size() >= 4);
-        std::uint32_t n = static_cast<unsigned char>(s[0]) | static_cast<unsigned char>(s[1]) << 8 |
-                          static_cast<unsigned char>(s[2]) << 16 | static_cast<std::uint32_t>(static_cast<unsigned char>(s[3])) << 24;
-        REQUIRE(4 + n <= s.size());
-        return {true, json::parse(s.substr(4, n)), s.substr(4 + n)};
+        auto f = split_frame(s);
+        return {true, std::move(f.meta), std::move(f.png)};
     }
     json text(const std::string& type) {
         for (;;) {

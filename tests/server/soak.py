@@ -20,7 +20,6 @@ import os
 import re
 import statistics
 import sys
-import tempfile
 import threading
 import time
 import urllib.error
@@ -141,12 +140,8 @@ def fps_between(v, t0, t1):
 
 
 async def soak(a):
-    cfg = {"limits": {"impulse_rate": a.impulse_rate, "max_viewers": 256}}
-    f = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
-    json.dump(cfg, f)
-    f.close()
-    s = Server(a.server, "--backend", a.backend, "--config", f.name)
-    os.unlink(f.name)
+    s = Server(a.server, "--backend", a.backend,
+               config={"limits": {"impulse_rate": a.impulse_rate, "max_viewers": 256}})
     print(f"server pid {s.proc.pid} port {s.port}; {a.viewers} viewers over {a.ponds} ponds, grid {a.grid}, "
           f"{a.fps} fps, frames {a.size} px (slow readers {a.slow_size} px, one message per {a.slow_gap} s), impulses {a.impulse_rate}/s per pond (the rate limit), "
           f"beta {a.beta}, {a.rest_clients} REST clients at grid {a.rest_grid}, backend {a.backend}")

@@ -14,7 +14,6 @@ import signal
 import socket
 import struct
 import sys
-import tempfile
 import threading
 import time
 import urllib.request
@@ -32,13 +31,7 @@ EXPECTED = re.compile(r"listening on|web client|renderer:|REST worker|pond \S+ (
 
 
 def server(*extra, backend="cpu", env=None, config=None, port=0):
-    args = list(extra)
-    if config is not None:
-        f = tempfile.NamedTemporaryFile("w", suffix=".json", delete=False)
-        json.dump(config, f)
-        f.close()
-        args += ["--config", f.name]
-    return Server(ARGS.server, "--backend", backend, *args, env=env, port=port)
+    return Server(ARGS.server, "--backend", backend, *extra, env=env, port=port, config=config)
 
 
 def unexpected(log):
@@ -305,7 +298,7 @@ async def sigterm_while_streaming():
             except websockets.ConnectionClosed as c:
                 codes.append(c.code)
         t.join(20)
-        rc, _ = s.wait()
+        rc = s.wait()
         dt = time.time() - t_term
         print(f"close codes {codes}; REST {result.get('status')} {len(result.get('body', b''))} bytes "
               f"after {result.get('s', 0):.2f} s; exit {rc} after {dt:.2f} s")

@@ -21,8 +21,8 @@ import numpy as np  # noqa: E402
 ARGS = None
 
 
-def server(*extra, backend="cpu", env=None):
-    return Server(ARGS.server, "--backend", backend, *extra, env=env)
+def server(*extra, backend="cpu", env=None, config=None):
+    return Server(ARGS.server, "--backend", backend, *extra, env=env, config=config)
 
 
 async def impulse_frames_change_near_the_impulse(backend="cpu"):
@@ -125,9 +125,7 @@ BAD = [
 async def bad_inputs_get_errors_and_the_server_keeps_serving():
     # 20 impulses a second (the default is 100): the burst below outruns it
     # however slow the build (an ASan server takes ~2 ms an impulse).
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as cfg:
-        json.dump({"limits": {"impulse_rate": 20}}, cfg)
-    s = server("--config", cfg.name)
+    s = server(config={"limits": {"impulse_rate": 20}})
     try:
         v = await Viewer.join(s, pond="bad", size=64)
         # Before hello, anything else is refused.
@@ -188,7 +186,6 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
         await x.next_frame()
         assert json.loads(urllib.request.urlopen(s.url + "/livez").read())["status"] == "ok"
     finally:
-        os.unlink(cfg.name)
         assert s.stop()[0] == 0
 
 
@@ -248,7 +245,7 @@ async def sigterm_closes_viewers_going_away():
             await v.recv(timeout=5)
     except websockets.ConnectionClosed as c:
         code = c.code
-    rc, _ = s.wait()
+    rc = s.wait()
     dt = time.time() - t_term
     print(f"close code {code}, exit {rc} after {dt:.2f} s")
     assert code == 1001 and rc == 0 and dt < 5
@@ -267,7 +264,7 @@ async def sigterm_does_not_wait_for_a_viewer_that_stopped_reading():
         await asyncio.sleep(0.3)
         t_term = time.time()
         s.proc.send_signal(signal.SIGTERM)
-        rc, _ = await asyncio.get_running_loop().run_in_executor(None, s.wait)
+        rc = await asyncio.get_running_loop().run_in_executor(None, s.wait)
         dt = time.time() - t_term
         print(f"exit {rc} after {dt:.2f} s with a viewer that stopped reading")
         assert rc == 0 and 0.9 < dt < 3.5, (rc, dt)

@@ -219,9 +219,8 @@ function showFrame(meta) {
   $('view').dataset.frame = meta.frame;
 }
 
-// The latency figures change only when a frame is drawn, so they are shown
-// then (a click's figure appears with the frame that carries it); the timer
-// also refreshes them after a reset.
+// The latency figures change only as frames arrive, so they are shown when
+// one is drawn: a click's figure appears with the frame that carries it.
 function showLatency() {
   const last = latency.last;
   $('latency').textContent = last ? `${Math.round(last.frame)} ms` : '–';
@@ -232,7 +231,6 @@ function showLatency() {
 
 setInterval(() => {
   $('fps').textContent = state.connection === 'live' ? fmt(fps.value(), 3) : '–';
-  showLatency();
   $('skipped').textContent = String(frames.skipped);
 }, 250);
 

@@ -101,6 +101,8 @@ std::string metrics::text(const std::string& backend) const {
     o += "pond_frames_sent_total " + std::to_string(frames_sent.load()) + "\n";
     o += "# HELP pond_frames_dropped_total Frames replaced in a viewer's slot before it could be sent.\n# TYPE pond_frames_dropped_total counter\n";
     o += "pond_frames_dropped_total " + std::to_string(frames_dropped.load()) + "\n";
+    o += "# HELP pond_viewer_stalls_total Viewers owed a frame that nothing was sending (a server bug; the log says where).\n# TYPE pond_viewer_stalls_total counter\n";
+    o += "pond_viewer_stalls_total " + std::to_string(viewer_stalls.load()) + "\n";
     o += "# HELP pond_ws_messages_total Text messages received from viewers.\n# TYPE pond_ws_messages_total counter\n";
     o += "pond_ws_messages_total " + std::to_string(ws_messages.load()) + "\n";
     o += "# HELP pond_errors_total Errors answered to clients, by code.\n# TYPE pond_errors_total counter\n";

@@ -35,6 +35,9 @@ class metrics {
     void error(const std::string& code);
     std::atomic<std::uint64_t> frames_dropped{0};
     std::atomic<std::uint64_t> frames_sent{0};
+    // A viewer owed a frame that nothing was sending (the watchdog's count;
+    // every one is a server bug, logged where it was seen: docs/server.md).
+    std::atomic<std::uint64_t> viewer_stalls{0};
     std::atomic<int> viewers{0};
     std::atomic<int> ponds{0};
     std::atomic<std::uint64_t> ws_messages{0};

@@ -84,13 +84,22 @@ void pond::prune_locked(double t) {
     ids_.resize(k);
 }
 
-void pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p) {
+nlohmann::json pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p) {
+    nlohmann::json hello;
     {
         std::lock_guard lk(mu_);
-        viewers_[viewer] = viewer_entry{std::move(sink), p, {}, 0, 0};
+        viewer_entry e;
+        e.sink = std::move(sink);
+        e.prefs = p;
+        e.handed = steady_clock::now();
+        viewers_[viewer] = std::move(e);
         empty_since_.reset();
+        scene s = scene_;
+        s.time = pond_time_locked(steady_clock::now());
+        hello = {{"pond", name_}, {"scene", to_json(s)}};
     }
     wake_();
+    return hello;
 }
 
 void pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
@@ -123,25 +132,21 @@ std::optional<steady_clock::time_point> pond::empty_since() const {
     return empty_since_;
 }
 
-nlohmann::json pond::hello_json() const {
-    std::lock_guard lk(mu_);
-    scene s = scene_;
-    s.time = pond_time_locked(steady_clock::now());
-    return {{"pond", name_}, {"scene", to_json(s)}};
-}
-
-void pond::broadcast(const shared_msg& msg) {
-    std::vector<std::shared_ptr<viewer_sink>> sinks;
-    {
-        std::lock_guard lk(mu_);
-        for (auto& [id, v] : viewers_)
-            if (auto s = v.sink.lock()) sinks.push_back(std::move(s));
-    }
-    for (auto& s : sinks) s->deliver_text(msg);
+std::vector<std::shared_ptr<viewer_sink>> pond::broadcast_locked(const shared_msg& msg) {
+    // deliver_text only posts to the viewer's strand: it never blocks and
+    // never calls back into the pond, so it may run under mu_.
+    std::vector<std::shared_ptr<viewer_sink>> reached;
+    for (auto& [id, v] : viewers_)
+        if (auto s = v.sink.lock()) {
+            s->deliver_text(msg);
+            reached.push_back(std::move(s));
+        }
+    return reached;
 }
 
 nlohmann::json pond::add_impulse(const impulse_request& r, std::uint64_t viewer) {
     nlohmann::json msg;
+    std::vector<std::shared_ptr<viewer_sink>> reached; // dropped after the lock
     {
         std::lock_guard lk(mu_);
         auto now = steady_clock::now();
@@ -168,14 +173,15 @@ nlohmann::json pond::add_impulse(const impulse_request& r, std::uint64_t viewer)
         msg = {{"type", "impulse"}, {"id", id}, {"x", r.x}, {"y", r.y}, {"t", t},
                {"strength", r.strength}, {"viewer", viewer}};
         if (r.tag) msg["tag"] = *r.tag;
+        reached = broadcast_locked(std::make_shared<const std::string>(msg.dump()));
     }
     wake_();
-    broadcast(std::make_shared<const std::string>(msg.dump()));
     return msg;
 }
 
 nlohmann::json pond::apply_patch(const nlohmann::json& patch, std::uint64_t viewer) {
     nlohmann::json msg;
+    std::vector<std::shared_ptr<viewer_sink>> reached; // dropped after the lock
     {
         std::lock_guard lk(mu_);
         auto now = steady_clock::now();
@@ -212,9 +218,9 @@ nlohmann::json pond::apply_patch(const nlohmann::json& patch, std::uint64_t view
         scene shown = scene_;
         shown.time = pond_time_locked(now);
         msg = {{"type", "scene"}, {"scene", to_json(shown)}, {"by", viewer}};
+        reached = broadcast_locked(std::make_shared<const std::string>(msg.dump()));
     }
     wake_();
-    broadcast(std::make_shared<const std::string>(msg.dump()));
     return msg;
 }
 
@@ -288,6 +294,9 @@ shared_msg pond::encode(backend& b, const frame& f, view v, int size, const came
 }
 
 pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
+    // Sessions locked while mu_ is held are dropped only after it is released
+    // (declared before lk): a session's destructor leaves the pond.
+    std::vector<std::shared_ptr<viewer_sink>> held;
     std::unique_lock lk(mu_);
     int max_fps = 0;
     for (auto it = viewers_.begin(); it != viewers_.end();) {
@@ -385,6 +394,7 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
                 v.skipped_frame = frame_no_;
                 sink->frame_skipped();
             }
+            held.push_back(std::move(sink));
             continue;
         }
         int size = v.prefs.size ? v.prefs.size : v.prefs.v == view::scene ? 0 : last_frame_->e.n;
@@ -394,12 +404,15 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         g.first = cam;
         g.second.push_back(std::move(sink));
         v.last_frame = frame_no_;
+        v.handed = now;
+        v.stalled = false;
         // On schedule: one period on; late by more than a period, or sent
         // early for a fresh impulse: one period from now at the latest.
         v.next_send = v.next_send + period < now ? now + period : std::min(v.next_send + period, now + period);
         v.impulse_epoch = frame_impulse_epoch_;
     }
     if (!(last_flat_ && version_ == rendered_version_)) next_wake = std::min(next_wake, next_due_);
+    watch_locked(now, next_wake, held);
     std::uint64_t frame_no = frame_no_;
     lk.unlock();
 
@@ -419,6 +432,38 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         for (auto& s : group.second) s->deliver_frame(msg, frame_no);
     }
     return rendered ? step_result::rendered : step_result::idle;
+}
+
+void pond::watch_locked(steady_clock::time_point now, steady_clock::time_point& next_wake,
+                        std::vector<std::shared_ptr<viewer_sink>>& held) {
+    // Owed a frame: a newer one exists, or a change waits to be rendered, or
+    // the water moves (frames are due at the viewer's fps).
+    bool pond_moves = version_ != rendered_version_ || !last_flat_;
+    for (auto& [id, v] : viewers_) {
+        if (v.prefs.paused || !(v.last_frame < frame_no_ || pond_moves)) {
+            v.handed = now; // up to date: the time owed counts from here
+            continue;
+        }
+        if (v.stalled) continue; // reported once a stall
+        // A few of its frame intervals, and a few of the pond's render times
+        // (a costly frame comes later), and never under 2 s.
+        double limit = std::max({4.0 / v.prefs.fps, 4e-3 * render_ms_.load(), 2.0});
+        if (seconds_d(now - v.handed).count() <= limit) continue;
+        auto sink = v.sink.lock();
+        if (!sink) continue;
+        bool slow = !sink->wants_frame(); // its slot is full: the client reads slowly, not our bug
+        held.push_back(std::move(sink));
+        if (slow) continue;
+        v.stalled = true;
+        ++server_metrics().viewer_stalls;
+        log_line("warning: pond " + name_ + ": viewer " + std::to_string(id) + " has had no frame for " +
+                 std::to_string(seconds_d(now - v.handed).count()) + " s (frame " + std::to_string(frame_no_) +
+                 ", it has " + std::to_string(v.last_frame) + (pond_moves ? ", the pond moves" : "") +
+                 "): a stall, counted in pond_viewer_stalls_total; sending it the current frame again");
+        v.last_frame = 0; // hand it the current frame at the next step
+        v.next_send = {};
+        next_wake = now;
+    }
 }
 
 std::shared_ptr<pond> pond_registry::get_or_create(const std::string& name) {

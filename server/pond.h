@@ -54,7 +54,12 @@ class pond {
     pond(std::string name, const server_limits& lim, std::function<void()> wake);
     const std::string& name() const { return name_; }
 
-    void join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p);
+    // Adds the viewer and returns the pond's hello fields {pond, scene} as of
+    // that instant, under the one lock that impulses and scene changes take:
+    // each of them is then either in that scene or reaches the viewer as a
+    // message after it, never both and never neither. (Sending the hello
+    // first and joining after lost what landed in between: issue 12.)
+    nlohmann::json join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p);
     void update_viewer(std::uint64_t viewer, const viewer_prefs& p);
     void leave(std::uint64_t viewer);
     int viewer_count() const;
@@ -68,7 +73,6 @@ class pond {
     // Applies a partial scene (network parse options), broadcasts {type:"scene"}.
     // Throws proto_error with field "scene.<path>".
     nlohmann::json apply_patch(const nlohmann::json& patch, std::uint64_t viewer);
-    void broadcast(const shared_msg& msg);
     nlohmann::json summary(bool with_scene) const; // REST /api/v1/ponds
     double render_ms() const { return render_ms_.load(); }
     double render_fps() const { return render_fps_.load(); }
@@ -89,8 +93,21 @@ class pond {
         std::uint64_t last_frame = 0;       // frame number last handed over
         std::uint64_t impulse_epoch = 0;    // newest impulse it has seen in a frame
         std::uint64_t skipped_frame = 0;    // frame number last counted as dropped for it
+        steady_clock::time_point handed{};  // when it last got a frame (or joined)
+        bool stalled = false;               // the watchdog has reported it; cleared by the next frame
     };
+    // The watchdog (docs/server.md): a viewer owed a frame for longer than a
+    // few of its frame intervals, with room in its slot, is logged, counted
+    // (pond_viewer_stalls_total) and sent the current frame again.
+    void watch_locked(steady_clock::time_point now, steady_clock::time_point& next_wake,
+                      std::vector<std::shared_ptr<viewer_sink>>& held);
     double pond_time_locked(steady_clock::time_point now) const;
+    // Hands `msg` to every viewer while mu_ is held: a viewer joins either
+    // before (and gets it) or after (and its hello holds the change), and two
+    // broadcasts reach every viewer in the order they were made. Returns the
+    // sessions it reached, for the caller to drop after releasing mu_ (the
+    // last reference to a session runs its destructor, which leaves the pond).
+    std::vector<std::shared_ptr<viewer_sink>> broadcast_locked(const shared_msg& msg);
     void prune_locked(double t);
     shared_msg encode(backend& b, const frame& f, view v, int size, const camera_desc& cam,
                       const nlohmann::json& meta);

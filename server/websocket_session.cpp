@@ -9,6 +9,10 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 
+#include <algorithm>
+#include <cstdlib>
+#include <thread>
+
 namespace pond {
 
 namespace websocket = beast::websocket;
@@ -25,6 +29,26 @@ bool quiet(const beast::error_code& ec) {
     return ec == net::error::operation_aborted || ec == websocket::error::closed ||
            ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
            ec == net::error::broken_pipe;
+}
+
+// Fault switch POND_FAULT_HELLO_DELAY_MS=N (docs/reliability.md): the
+// session stalls N ms right after writing its hello, so that a REST impulse
+// lands while the viewer already holds the hello. It widens the window in
+// which a viewer that joined after its hello missed that impulse (issue 12).
+void hello_fault_delay() {
+    static const int ms = [] {
+        const char* v = std::getenv("POND_FAULT_HELLO_DELAY_MS");
+        return v ? std::clamp(std::atoi(v), 0, 10000) : 0;
+    }();
+    if (ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
+
+// Fault switch POND_FAULT_LOSE_WRITE_KICK=1 (docs/reliability.md): a frame
+// put in the slot does not start a write, the kind of slip that would leave
+// a viewer without frames for good; the watchdog in on_timer must find it.
+bool lose_write_kick() {
+    static const bool on = std::getenv("POND_FAULT_LOSE_WRITE_KICK") != nullptr;
+    return on;
 }
 
 bool token_ok(const std::string& want, const std::string& got) {
@@ -193,7 +217,10 @@ void websocket_session::on_hello(const client_message& m) {
     pond_ = state_->ponds->get_or_create(pond_name_);
     joined_ = true;
     const auto& lim = cfg.limits;
-    nlohmann::json hello = pond_->hello_json();
+    // Join first, and take the hello's scene in the same step: an impulse that
+    // lands from now on reaches this viewer as a message, queued on this
+    // strand after the hello (see pond::join).
+    nlohmann::json hello = pond_->join(viewer_id_, weak_from_this(), prefs_);
     hello["type"] = "hello";
     hello["version"] = protocol_version;
     hello["viewer"] = viewer_id_;
@@ -205,7 +232,7 @@ void websocket_session::on_hello(const client_message& m) {
                        {"live_max_grid", lim.live_max_grid}, {"max_pond_impulses", lim.max_pond_impulses},
                        {"error_burst", lim.error_burst}, {"error_window_s", lim.error_window_s}};
     send_text(hello.dump());
-    pond_->join(viewer_id_, weak_from_this(), prefs_);
+    hello_fault_delay();
     log_line("viewer " + std::to_string(viewer_id_) + " (" + peer_ + ") joined pond " + pond_name_ + " (" +
              std::to_string(pond_->viewer_count()) + " viewers, " + std::to_string(state_->viewers.load()) +
              " in all)");
@@ -229,7 +256,7 @@ void websocket_session::deliver_frame(shared_msg msg, std::uint64_t frame_no) {
         self->frame_slot_ = std::move(msg);
         self->slot_frame_ = frame_no;
         self->slot_full_ = true;
-        self->do_write();
+        if (!lose_write_kick()) self->do_write();
     });
 }
 
@@ -347,6 +374,16 @@ void websocket_session::arm_timer() {
 void websocket_session::on_timer(beast::error_code ec) {
     if (ec || closing_) return;
     auto now = std::chrono::steady_clock::now();
+    // The watchdog's half on this strand: a frame or text waiting with no
+    // write in flight (and no ack awaited) is one that nothing would send.
+    // do_write runs after every push, so this is a bug: log, count, send.
+    bool ack_blocked = ack_mode_ && unacked_.size() >= ack_window;
+    if (!writing_ && ((frame_slot_ && !ack_blocked) || !texts_.empty())) {
+        ++server_metrics().viewer_stalls;
+        log_line("warning: viewer " + std::to_string(viewer_id_) + ": " + (frame_slot_ ? "a frame" : "a text") +
+                 " waited with no write in flight: a stall, counted in pond_viewer_stalls_total");
+        do_write();
+    }
     if (!joined_) {
         if (now - opened_ > hello_deadline)
             return do_close(websocket::close_code::policy_error, "no hello within 10 s");

@@ -4,7 +4,6 @@
 // files, origins, tokens, pond REST API, metrics and a clean SIGTERM.
 #include "io/image.h"
 
-#include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
@@ -12,19 +11,14 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "frame_message.h"
+#include "clients.h"
 
 #include <algorithm>
 #include <chrono>
-#include <csignal>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <string>
-#include <sys/socket.h>
-#include <sys/time.h>
-#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 #include <vector>
@@ -38,153 +32,9 @@ using json = nlohmann::json;
 
 namespace {
 
-// The real server as a child process; the port comes from its "listening on" line.
-class server_process {
-  public:
-    explicit server_process(std::vector<std::string> args) {
-        int fds[2];
-        REQUIRE(pipe(fds) == 0);
-        pid_ = fork();
-        REQUIRE(pid_ >= 0);
-        if (pid_ == 0) {
-            dup2(fds[1], 2);
-            close(fds[0]);
-            std::vector<std::string> all = {POND_SERVER_BIN, "--listen", "127.0.0.1:0"};
-            all.insert(all.end(), args.begin(), args.end());
-            std::vector<char*> argv;
-            for (auto& a : all) argv.push_back(a.data());
-            argv.push_back(nullptr);
-            execv(POND_SERVER_BIN, argv.data());
-            _exit(127);
-        }
-        close(fds[1]);
-        err_ = fdopen(fds[0], "r");
-        std::regex re("listening on http://127\\.0\\.0\\.1:([0-9]+)");
-        char line[4096];
-        while (fgets(line, sizeof line, err_)) {
-            log_ += line;
-            std::cmatch m;
-            if (std::regex_search(line, m, re)) {
-                port_ = static_cast<unsigned short>(std::stoi(m[1]));
-                break;
-            }
-        }
-        INFO(log_);
-        REQUIRE(port_ != 0);
-        drain_ = std::thread([this] {
-            char l[4096];
-            while (fgets(l, sizeof l, err_)) {
-            }
-        });
-        for (int i = 0; i < 200; ++i) { // ready once the backend is up
-            try {
-                if (get("/readyz").result() == http::status::ok) break;
-            } catch (...) {
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-    }
-    ~server_process() {
-        if (pid_ > 0) stop();
-        if (drain_.joinable()) drain_.join();
-        if (err_) fclose(err_);
-    }
-    // SIGTERM; returns {exit status, seconds to exit}.
-    std::pair<int, double> stop() {
-        auto t0 = std::chrono::steady_clock::now();
-        kill(pid_, SIGTERM);
-        int status = 0;
-        for (int i = 0; i < 1000; ++i) {
-            if (waitpid(pid_, &status, WNOHANG) == pid_) break;
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
-            if (i == 999) {
-                kill(pid_, SIGKILL);
-                waitpid(pid_, &status, 0);
-            }
-        }
-        pid_ = -1;
-        double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), dt};
-    }
-    unsigned short port() const { return port_; }
-
-    http::response<http::string_body> request(http::verb verb, const std::string& target,
-                                              const std::string& body = "",
-                                              std::vector<std::pair<std::string, std::string>> headers = {}) {
-        net::io_context ioc;
-        beast::tcp_stream s(ioc);
-        s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port_));
-        http::request<http::string_body> req{verb, target, 11};
-        req.set(http::field::host, "127.0.0.1:" + std::to_string(port_));
-        for (auto& [k, v] : headers) req.set(k, v);
-        if (!body.empty()) {
-            req.set(http::field::content_type, "application/json");
-            req.body() = body;
-        }
-        req.prepare_payload();
-        beast::error_code wec; // a server that refuses a body answers before it is all sent
-        http::write(s, req, wec);
-        beast::flat_buffer buf;
-        http::response_parser<http::string_body> p;
-        p.body_limit(256u << 20);
-        http::read(s, buf, p);
-        beast::error_code ec;
-        s.socket().shutdown(tcp::socket::shutdown_both, ec);
-        return p.release();
-    }
-    http::response<http::string_body> get(const std::string& target) { return request(http::verb::get, target); }
-
-  private:
-    pid_t pid_ = -1;
-    unsigned short port_ = 0;
-    FILE* err_ = nullptr;
-    std::string log_;
-    std::thread drain_;
-};
-
-struct ws_client {
-    net::io_context ioc;
-    websocket::stream<tcp::socket> ws{ioc};
-    explicit ws_client(unsigned short port, const std::string& target = "/ws",
-                       const std::string& origin = "") {
-        net::connect(ws.next_layer(), std::vector{tcp::endpoint(net::ip::make_address("127.0.0.1"), port)});
-        ws.read_message_max(64u << 20);
-        if (!origin.empty())
-            ws.set_option(websocket::stream_base::decorator(
-                [origin](websocket::request_type& r) { r.set(http::field::origin, origin); }));
-        ws.handshake("127.0.0.1:" + std::to_string(port), target);
-    }
-    void send(const json& j) {
-        ws.text(true);
-        ws.write(net::buffer(j.dump()));
-    }
-    // Next message: {true, meta, png} for a frame, {false, json, ""} for text.
-    struct msg {
-        bool frame;
-        json j;
-        std::string png;
-    };
-    msg read() {
-        beast::flat_buffer b;
-        ws.read(b);
-        std::string s = beast::buffers_to_string(b.data());
-        if (!ws.got_binary()) return {false, json::parse(s), ""};
-        auto f = split_frame(s);
-        return {true, std::move(f.meta), std::move(f.png)};
-    }
-    json text(const std::string& type) {
-        for (;;) {
-            auto m = read();
-            if (!m.frame && m.j["type"] == type) return m.j;
-        }
-    }
-    template <class Pred> msg frame(Pred p) {
-        for (;;) {
-            auto m = read();
-            if (m.frame && p(m.j)) return m;
-        }
-    }
-};
+using test_clients::server_process;
+using test_clients::ws_client;
+using test_clients::raw_exchange;
 
 double mean_abs_diff(const pond::png_image& a, const pond::png_image& b, int x0, int y0, int x1, int y1) {
     double s = 0;
@@ -372,10 +222,42 @@ TEST_CASE("ponds over REST: list, inspect, add an impulse that viewers see", "[s
     CHECK(m[http::field::content_type].starts_with("text/plain; version=0.0.4"));
     for (const char* name : {"pond_frames_rendered_total", "pond_frame_seconds_bucket", "pond_pass_seconds_bucket",
                              "pond_encode_seconds_bucket", "pond_viewers 1", "pond_frames_dropped_total",
-                             "pond_errors_total"}) {
+                             "pond_errors_total", "pond_viewer_stalls_total 0"}) {
         INFO(name);
         CHECK(m.body().find(std::string(name)) != std::string::npos);
     }
+}
+
+TEST_CASE("a viewer that has its hello gets every impulse after it, even one sent at once", "[server][ws][race]") {
+    // The fault switch holds the session 1.5 s right after it writes the
+    // hello. A REST impulse sent the moment the hello arrives lands in that
+    // time: before the fix the viewer joined the pond only then, after the
+    // impulse had been broadcast, and never heard of it (issue 12).
+    server_process srv({"--backend", "cpu"}, {{"POND_FAULT_HELLO_DELAY_MS", "1500"}});
+    ws_client c(srv.port(), "/ws?pond=race");
+    c.send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+    json hello = c.text("hello");
+    CHECK(hello["scene"]["impulses"].empty());
+    auto res = srv.request(http::verb::post, "/api/v1/ponds/race/impulses", R"({"x":0.4,"y":0.6})");
+    REQUIRE(res.result() == http::status::created);
+    std::uint64_t id = json::parse(res.body())["id"];
+    CHECK(c.text("impulse", 10)["id"] == id);
+    c.frame([&](const json& m) { return std::find(m["impulses"].begin(), m["impulses"].end(), id) != m["impulses"].end(); },
+            10, "a frame with the impulse");
+}
+
+TEST_CASE("the watchdog finds a frame that nothing sends, counts it and sends it", "[server][ws][watchdog]") {
+    // The fault switch makes a frame put in a viewer's slot start no write:
+    // without the watchdog this viewer would get its first frame never.
+    server_process srv({"--backend", "cpu"}, {{"POND_FAULT_LOSE_WRITE_KICK", "1"}});
+    ws_client c(srv.port(), "/ws?pond=watched");
+    c.send({{"type", "hello"}, {"version", 1}, {"size", 64}});
+    c.text("hello");
+    c.frame([](const json&) { return true; }, 5, "the frame the watchdog sends");
+    std::string m = srv.get("/metrics").body();
+    std::smatch got;
+    REQUIRE(std::regex_search(m, got, std::regex("pond_viewer_stalls_total ([0-9]+)")));
+    CHECK(std::stoi(got[1]) >= 1);
 }
 
 TEST_CASE("static files: index, MIME types, no path traversal", "[server][static]") {
@@ -465,28 +347,6 @@ TEST_CASE("SIGTERM closes viewers with going_away and exits 0 within 5 s", "[ser
 
 namespace {
 
-// Raw bytes to the server on a fresh connection; everything it sends back
-// until it closes or `wait` passes without a byte.
-std::string raw_exchange(unsigned short port, const std::string& bytes,
-                         std::chrono::milliseconds wait = std::chrono::milliseconds(3000)) {
-    net::io_context ioc;
-    beast::tcp_stream s(ioc);
-    s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-    beast::error_code ec;
-    net::write(s.socket(), net::buffer(bytes), ec);
-    s.socket().shutdown(tcp::socket::shutdown_send, ec); // the server closes after its answer
-    timeval tv{static_cast<time_t>(wait.count() / 1000), static_cast<suseconds_t>(wait.count() % 1000 * 1000)};
-    setsockopt(s.socket().native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv); // sync reads have no expiry
-    std::string got;
-    char buf[65536];
-    for (;;) {
-        std::size_t n = s.socket().read_some(net::buffer(buf), ec);
-        got.append(buf, n);
-        if (ec) break;
-    }
-    return got;
-}
-
 std::vector<std::filesystem::path> files_in(const std::filesystem::path& dir) {
     std::vector<std::filesystem::path> out;
     for (auto& e : std::filesystem::directory_iterator(dir))
@@ -534,8 +394,7 @@ TEST_CASE("the fuzzers' regression inputs, sent to the real server, are answered
     }
     for (auto& f : files_in(std::filesystem::path(POND_FUZZ_REGRESSIONS) / "ws_message")) {
         INFO(f.filename().string());
-        viewer.ws.text(true);
-        viewer.ws.write(net::buffer(read_file(f.string())));
+        viewer.send_raw(read_file(f.string()));
         json e = viewer.text("error");
         CHECK(e["code"] == "bad_request");
         CHECK(e["field"] == "view");
@@ -653,8 +512,7 @@ TEST_CASE("hostile WebSocket input: errors or a close with a reason, the server 
         {"5000 bytes (over 4 KiB)", std::string(5000, ' '), "message_too_large", "", "4096"},
     };
     for (auto& h : table) {
-        c->ws.text(true);
-        c->ws.write(net::buffer(h.text));
+        c->send_raw(h.text);
         json e = c->text("error");
         INFO(h.what << " -> " << e.dump());
         CHECK(e["code"] == h.code);
@@ -662,8 +520,7 @@ TEST_CASE("hostile WebSocket input: errors or a close with a reason, the server 
         CHECK(e["message"].get<std::string>().find(h.message_has) != std::string::npos);
     }
     // Binary where text is expected: an error, the connection stays.
-    c->ws.binary(true);
-    c->ws.write(net::buffer(std::string("\x00\x01\x02", 3)));
+    c->send_raw(std::string("\x00\x01\x02", 3), true);
     CHECK(c->text("error")["message"] == "message: binary messages are not accepted, send JSON text");
     c->send({{"type", "impulse"}, {"x", 0.5}, {"y", 0.5}});
     CHECK(c->text("impulse")["type"] == "impulse");
@@ -671,17 +528,15 @@ TEST_CASE("hostile WebSocket input: errors or a close with a reason, the server 
     // Invalid UTF-8 in a text frame: Beast closes with 1007 (invalid payload).
     {
         auto d = join();
-        d->ws.text(true);
-        d->ws.write(net::buffer(std::string("{\"type\":\"view\",\"view\":\"\xff\xfe\"}")));
+        d->send_raw("{\"type\":\"view\",\"view\":\"\xff\xfe\"}");
         CHECK_THROWS(d->text("never"));
         CHECK(d->ws.reason().code == websocket::close_code::bad_payload);
     }
     // Over the hard limit (64 KiB): closed with 1009 (too big).
     {
         auto d = join();
-        d->ws.text(true);
         beast::error_code ec;
-        d->ws.write(net::buffer(std::string(70000, ' ')), ec);
+        d->send_raw(std::string(70000, ' '), false, &ec);
         CHECK_THROWS(d->text("never"));
         CHECK(d->ws.reason().code == websocket::close_code::too_big);
     }
@@ -731,7 +586,7 @@ TEST_CASE("a wrong token, a wrong Origin, too many viewers, too many REST reques
     auto [s4, e4] = status_of_upgrade("/ws?pond=full&token=s3cret", "");
     CHECK(s4 == 503);
     CHECK(e4["error"]["code"] == "too_many_viewers");
-    v.back()->ws.close(websocket::close_code::normal);
+    v.back()->close();
     v.pop_back();
     bool joined = false;
     for (int i = 0; i < 50 && !joined; ++i) { // the server counts the leave when the session ends

@@ -2,6 +2,7 @@
 // of scenes and grid sizes, every method on every backend, its median time per
 // frame and its error against `reference`, side by side. Writes a CSV, a
 // markdown table and, through tools/plot_accuracy.py, a log-log plot.
+#include "bench_util.h"
 #include "commands.h"
 #include "scene_args.h"
 
@@ -49,20 +50,6 @@ std::vector<named_scene> accuracy_scenes() {
          {{"impulses", storm}, {"waves", {{"amplitude", 0.012}}}}},
         {"glassy", "glassy pond: a very narrow lobe, a = 1e5", {{"water", {{"scattering", 1e5}}}}},
     };
-}
-
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ','))
-        if (!item.empty()) out.push_back(item);
-    return out;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[v.size() / 2];
 }
 
 std::uint64_t fnv1a(const std::string& s) {

@@ -2,39 +2,22 @@
 // the method, tone map to RGB8 and read back; no PNG) of every method on
 // every backend and grid size, with its per-pass breakdown, and the GL/CPU
 // time ratio of each method and grid from the same run.
+#include "bench_util.h"
 #include "commands.h"
 #include "scene_args.h"
 
 #include "io/image.h"
 #include "select.h"
-#ifdef POND_HAVE_GL
-#include "gl/gl_backend.h"
-#endif
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 namespace pond::cli {
 
 namespace {
-
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ','))
-        if (!item.empty()) out.push_back(item);
-    return out;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
-}
 
 struct row {
     std::string backend, method;
@@ -47,11 +30,13 @@ struct row {
 } // namespace
 
 int accuracy_command(const args& a); // bench_accuracy.cpp
+int live_command(const args& a);     // bench_live.cpp
 
 const char* bench_usage =
     "usage: pond bench [--grids 128,256,512,1024] [--methods reference,exact,splat,paper,paper8]\n"
     "                  [--backends cpu,gl] [--runs 7] [--budget MS] [--csv FILE] [scene options]\n"
-    "       pond bench accuracy ...\n"
+    "       pond bench accuracy ...   every method's error against reference, and its time\n"
+    "       pond bench --live ...     live ponds: k pebbles and a pointer drag (--live --help)\n"
     "\n"
     "Times full frames (heightfield, the method, tone map to RGB8, read back; no PNG)\n"
     "of a moving pond (the clock advances 1/30 s a frame, so nothing is reused):\n"
@@ -63,46 +48,18 @@ const char* bench_usage =
 
 int bench_command(const args& a_in) {
     if (!a_in.empty() && a_in[0] == "accuracy") return accuracy_command(args(a_in.begin() + 1, a_in.end()));
+    if (std::find(a_in.begin(), a_in.end(), "--live") != a_in.end()) return live_command(a_in);
     for (const std::string& a : a_in)
         if (a == "--help" || a == "-h") {
             std::fputs(bench_usage, stdout);
             return 0;
         }
     scene_args sa = parse_scene_args(a_in, {}, {"--grids", "--methods", "--backends", "--runs", "--csv", "--budget"});
-    auto opt = [&](const std::string& k, const std::string& def) {
-        auto it = sa.options.find(k);
-        return it == sa.options.end() ? def : it->second;
-    };
-    std::vector<int> grids;
-    for (const std::string& g : split(opt("--grids", "128,256,512,1024"))) {
-        std::size_t used = 0;
-        int n = 0;
-        try {
-            n = std::stoi(g, &used);
-        } catch (const std::exception&) {
-        }
-        if (used != g.size() || n < 1 || n > 8192)
-            throw usage_error("--grids: each grid must be a whole number in 1..8192, got '" + g + "'");
-        grids.push_back(n);
-    }
-    std::vector<method> methods;
-    for (const std::string& m : split(opt("--methods", "reference,exact,splat,paper,paper8"))) {
-        method mm;
-        if (!parse_method(m, mm)) throw usage_error("--methods: unknown method '" + m + "'");
-        methods.push_back(mm);
-    }
-    auto number = [&](const std::string& k, const std::string& def) {
-        const std::string v = opt(k, def);
-        try {
-            std::size_t used = 0;
-            double x = std::stod(v, &used);
-            if (used == v.size() && x > 0) return x;
-        } catch (const std::exception&) {
-        }
-        throw usage_error(k + ": must be a positive number, got '" + v + "'");
-    };
-    const int runs = std::max(1, static_cast<int>(number("--runs", "7")));
-    const double budget_ms = number("--budget", "20000"); // per configuration
+    auto opt = [&](const std::string& k, const std::string& def) { return option(sa, k, def); };
+    const std::vector<int> grids = whole_numbers(opt("--grids", "128,256,512,1024"), "--grids", 1, 8192);
+    const std::vector<method> methods = parse_methods(opt("--methods", "reference,exact,splat,paper,paper8"));
+    const int runs = std::max(1, static_cast<int>(positive_number(sa, "--runs", "7")));
+    const double budget_ms = positive_number(sa, "--budget", "20000"); // per configuration
 
     std::vector<row> rows;
     for (const std::string& bname : split(opt("--backends", gl_available_in_build() ? "cpu,gl" : "cpu"))) {
@@ -125,32 +82,20 @@ int bench_command(const args& a_in) {
                 rq.s = s;
                 std::vector<double> totals;
                 std::map<std::string, std::vector<double>> passes;
-                double spent = 0;
-                // One full frame: the backend's passes, then the tone map to RGB8
-                // and its read back (on the GPU for GL, tonemap_caustics on the CPU).
-                const display_desc disp{};
                 std::vector<std::uint8_t> rgb;
-                auto full_frame = [&](int k) {
+                auto frame_at = [&](int k) {
                     rq.s.time = s.time + k / 30.0; // a moving pond: nothing is reused
-#ifdef POND_HAVE_GL
-                    if (auto* g = dynamic_cast<gl_backend*>(bc.chosen.get())) return g->render_rgb8(rq, disp, rgb);
-#endif
-                    frame f = bc.chosen->render(rq);
-                    auto t0 = std::chrono::steady_clock::now();
-                    rgb = tonemap_caustics(f.e, f.e_flat, disp);
-                    f.times.push_back(
-                        {"tonemap", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count()});
-                    return f;
+                    return full_frame(*bc.chosen, rq, rgb);
                 };
                 try {
                     // One warm-up frame (shader compile, allocation), then timed frames.
                     auto t0 = std::chrono::steady_clock::now();
-                    full_frame(0);
-                    spent = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+                    frame_at(0);
+                    double spent = ms_since(t0);
                     for (int k = 0; k < runs && (k == 0 || spent < budget_ms); ++k) {
                         auto t1 = std::chrono::steady_clock::now();
-                        frame f = full_frame(k + 1);
-                        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+                        frame f = frame_at(k + 1);
+                        double ms = ms_since(t1);
                         spent += ms;
                         totals.push_back(ms);
                         for (const pass_time& p : f.times) passes[p.name].push_back(p.ms);
@@ -219,7 +164,7 @@ int bench_command(const args& a_in) {
             for (int k = 0; k < 21; ++k) {
                 auto t0 = std::chrono::steady_clock::now();
                 bytes = encode_view(f, view::caustics, fmt).size();
-                t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                t.push_back(ms_since(t0));
             }
             std::printf("| %s | %d | %.3f | %zu |\n", std::string(to_string(fmt)).c_str(), n, median(t), bytes);
         }

@@ -28,6 +28,8 @@ const char* usage =
     "  bench   [--grids 128,256] [--methods splat,exact] [--backends cpu,gl] [--runs 7]\n"
     "          [--csv FILE]                          time every method; markdown on stdout\n"
     "  bench accuracy [--grids ...] [--csv FILE] ...  error against reference, and time\n"
+    "  bench --live [--grids 256] [--pebbles 3,32,128,256] [--scenes pebbles,drag] ...\n"
+    "                                                live ponds: k pebbles and a pointer drag\n"
     "  devices                                       list the EGL devices\n"
     "  serve   [--config FILE] [--listen 127.0.0.1:8080] [--backend auto] ...\n";
 

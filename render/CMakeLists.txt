@@ -4,7 +4,7 @@
 #   pond_gl    EGL + OpenGL backend (render/gl)
 #   pond_render  the one place that picks a backend (select.h)
 add_library(pond_core STATIC
-  core/scene.cpp core/heightfield.cpp core/optics.cpp core/lobe.cpp
+  core/scene.cpp core/heightfield.cpp core/heightfield_simd.cpp core/optics.cpp core/lobe.cpp
   core/pattern.cpp core/plan.cpp core/parallel.cpp
   core/reference.cpp core/exact.cpp core/splat.cpp core/paper.cpp core/paper8.cpp
   core/cpu_backend.cpp core/view.cpp)
@@ -27,3 +27,6 @@ if(POND_BUILD_GL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gl/CMakeLists.txt)
   target_link_libraries(pond_render PUBLIC pond_gl)
   target_compile_definitions(pond_render PRIVATE POND_HAVE_GL=1)
 endif()
+# Vector types as values inside the target_clones kernel: GCC warns that their
+# ABI differs between clones; they never cross a call (all inlined).
+set_source_files_properties(core/heightfield_simd.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)

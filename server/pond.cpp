@@ -69,13 +69,13 @@ double pond::pond_time_locked(steady_clock::time_point now) const {
 }
 
 void pond::prune_locked(double t) {
-    const auto& w = scene_.waves;
+    // The renderer's rule (MODEL.md section 2): an impulse leaves the pond once
+    // every one of its sources is under 1e-7 m over all of it, about 5 s after
+    // a pebble with the default waves; then, with nothing else, the pond is still.
     std::size_t k = 0;
     for (std::size_t i = 0; i < scene_.impulses.size(); ++i) {
         const impulse& im = scene_.impulses[i];
-        double tau = t - im.t;
-        bool dead = tau > 0 && std::abs(im.strength) * w.amplitude * std::exp(-w.beta * tau) < impulse_death_threshold;
-        if (dead) continue;
+        if (impulse_dead(scene_, im, t)) continue;
         scene_.impulses[k] = im;
         ids_[k] = ids_[i];
         ++k;
@@ -338,6 +338,7 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
             log_line("error: pond " + name_ + ": render failed: " + e.what());
             server_metrics().error("render_failed");
             lk.lock();
+            for (auto& [id, v] : viewers_) v.handed = now; // a failing render is an error, not a stall
             next_due_ = now + std::chrono::seconds(1);
             next_wake = std::min(next_wake, next_due_);
             return step_result::failed;

@@ -85,8 +85,22 @@ class cpu_backend final : public backend {
                 pass_timer t(f.times, "heightfield");
                 f.h = *rq.heightfield;
             } else if (!f.plan.flat) {
-                pass_timer t(f.times, "heightfield");
-                f.h = compute_heightfield(s, src);
+                // The accuracy methods keep the double sum (their error against
+                // the reference is ~1e-7: a float heightfield would show in it);
+                // the live methods take the float32 lanes (docs/core.md).
+                bool accurate = s.meth == method::reference || s.meth == method::exact;
+                heightfield_work work;
+                {
+                    pass_timer t(f.times, "heightfield");
+                    f.h = compute_heightfield(s, src,
+                                              accurate ? heightfield_precision::float64
+                                                       : heightfield_precision::float32,
+                                              &work);
+                }
+                f.stats["heightfield"] = {{"source_cells", work.source_cells},
+                                          {"evaluated", work.evaluated},
+                                          {"precision", accurate ? "float64" : "float32"},
+                                          {"simd", accurate ? "none" : heightfield_simd()}};
             } else {
                 f.h = field(s.grid, 0.0f);
             }

@@ -35,6 +35,7 @@ nlohmann::json render_plan::to_json() const {
         {"normalise_footprints", normalise_footprints},
         {"live_impulses", live_impulses},
         {"wave_sources", sources},
+        {"wave_sources_left_out", sources_left_out},
         {"lobe",
          {{"a", finite_or_null(lobe.a)},
           {"a_eff", lobe.a_eff},
@@ -73,6 +74,7 @@ render_plan make_plan(const scene& s, const wave_sources& src, bool heightfield_
     p.heightfield_given = heightfield_given;
     p.live_impulses = src.live_impulses;
     p.sources = static_cast<int>(src.sources.size());
+    p.sources_left_out = src.left_out;
     p.flat = !heightfield_given && src.sources.empty();
     // A switch that is on but changes nothing is off in the plan.
     p.fresnel = s.effects.fresnel && s.air_ior != s.water_ior;

@@ -28,7 +28,8 @@ struct render_plan {
     // What the frame really computes (a switch that is on but has no effect is off here).
     bool fresnel = false, scattering = false, absorption = false, light_pattern = false;
     int reflection_order = 0;
-    int live_impulses = 0, sources = 0;
+    int live_impulses = 0, sources = 0; // sources: the ones evaluated
+    int sources_left_out = 0;           // reach the pond, but under 1e-7 m over all of it (MODEL.md section 2)
     lobe_params lobe;
     double blur_sigma_cells = 0; // splat only
     bool normalise_footprints = false; // thin water: see thin_column_cells

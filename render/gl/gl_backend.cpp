@@ -211,6 +211,11 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             else gl::run_heightfield(res, in);
             t.end();
             h_ready = true;
+            if (!rq.heightfield) // counted on the host: the pass cannot count as it goes
+                f.stats["heightfield"] = {{"source_cells", static_cast<double>(src.reaching) * n * n},
+                                          {"evaluated", heightfield_terms(s, src)},
+                                          {"precision", "float32"},
+                                          {"simd", "gl"}};
         } else if (name == "pattern") {
             t.begin(name);
             upload_pattern(rq, s);

@@ -10,3 +10,7 @@ add_test(NAME "core: scene schema and examples agree (jsonschema)"
 # The CLI's contract: exit 2 and the validator's message on bad input, no partial file.
 add_test(NAME "core: pond CLI end to end"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:pond> ${PROJECT_SOURCE_DIR}/proto)
+
+# `pond bench --live` at a small grid: the table, the CSV, the drag's phases.
+add_test(NAME "core: pond bench --live reports pebbles and a drag, every figure positive"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_live_test.sh $<TARGET_FILE:pond>)

@@ -69,16 +69,103 @@ TEST_CASE("an image whose nearest pond point is beyond the wavefront is skipped"
     CHECK(src.skipped_images == 24);
 }
 
-TEST_CASE("a dead impulse is dropped") {
+TEST_CASE("a dead impulse is dropped when the bound of every one of its sources says so") {
     scene s;
     s.impulses = {{0.5, 0.5, 0.0, 1.0}};
-    // |s| A exp(-beta tau) < 1e-7  <=>  tau > ln(0.004 / 1e-7) = 10.6 s
-    s.time = 10.5;
-    CHECK(collect_wave_sources(s).live_impulses == 1);
-    s.time = 10.7;
+    // The old rule alone, |s| A exp(-beta tau) < 1e-7, kept it for 10.6 s. Behind
+    // the front the wave decays as exp(-alpha (f - d)) too: with the defaults
+    // and order 1 its last image's bound over the pond falls under 1e-7 m
+    // between 4 and 6 s (MODEL.md section 2).
+    auto live_at = [&](double t) {
+        s.time = t;
+        return collect_wave_sources(s).live_impulses == 1;
+    };
+    CHECK(live_at(3.0));
+    CHECK(!live_at(6.0));
+    double lo = 3, hi = 6; // the death time, to 1e-6 s
+    while (hi - lo > 1e-6) (live_at(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+    // At the death time the first form of the bound, over the pond, crosses
+    // 1e-7 m for the last of the five sources.
+    const waves_desc& w = s.waves;
+    auto last_bound = [&](double t) {
+        double gain = w.amplitude * std::exp(-w.beta * t), f = w.speed * t, top = 0;
+        for (auto [x, y] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {1.5, 0.5}, {0.5, -0.5}, {0.5, 1.5}}) {
+            double far = std::hypot(std::max(x, 1 - x), std::max(y, 1 - y));
+            top = std::max(top, gain * std::exp(-w.alpha * std::max(0.0, f - far)));
+        }
+        return top;
+    };
+    CHECK(last_bound(lo) >= 1e-7);
+    CHECK(last_bound(hi) < 1e-7);
+    CHECK(impulse_dead(s, s.impulses[0], hi));
+    CHECK(!impulse_dead(s, s.impulses[0], lo));
+    CHECK(!impulse_dead(s, s.impulses[0], -1.0)); // not started: not dead
+    s.time = hi;
     wave_sources src = collect_wave_sources(s);
     CHECK(src.live_impulses == 0);
     CHECK(src.dead_impulses == 1);
+    CHECK(src.sources.empty());
+}
+
+namespace {
+// Fresh and old pebbles together: the scene of a pond a few seconds after a drag.
+scene busy_pond(int order, int grid) {
+    scene s;
+    s.grid = grid;
+    s.time = 8.0;
+    s.waves.reflection_order = order;
+    for (int k = 0; k < 40; ++k) {
+        double u = (k * 0.6180339887) - std::floor(k * 0.6180339887);
+        double v = (k * 0.7548776662) - std::floor(k * 0.7548776662);
+        s.impulses.push_back({0.05 + 0.9 * u, 0.05 + 0.9 * v, 8.0 - 0.2 * k, k % 3 ? 1.0 : -1.5});
+    }
+    return s;
+}
+} // namespace
+
+TEST_CASE("the per-source rule: old and fresh pebbles agree with the full sum within 1e-7 m per left-out source") {
+    for (int order : {1, 2}) {
+        scene s = busy_pond(order, 64);
+        wave_sources src = collect_wave_sources(s);
+        INFO("order " << order << ": " << src.live_impulses << " live, " << src.dead_impulses << " dead, "
+                      << src.sources.size() << " sources, " << src.left_out << " left out over the pond");
+        CHECK(src.dead_impulses > 0);
+        CHECK(src.live_impulses > 0);
+        CHECK(src.left_out > 0);
+        heightfield_work work;
+        field h = compute_heightfield(s, src, heightfield_precision::float64, &work);
+        CHECK(work.evaluated < work.source_cells); // cells behind old fronts were left out
+        int every = 0; // every source of every impulse that has started: the most that can be left out
+        for (auto& im : s.impulses)
+            if (im.t <= s.time) every += 2 * order * order + 2 * order + 1;
+        double delta = s.width / s.grid, worst = 0;
+        for (int j = 0; j < s.grid; j += 3)
+            for (int i = 0; i < s.grid; i += 3) {
+                double x = (i + 0.5) * delta, y = (j + 0.5) * delta, full = 0;
+                for (auto& im : s.impulses)
+                    if (im.t <= s.time) full += formula(s, im, x, y);
+                worst = std::max(worst, std::fabs(h.at(i, j) - full));
+            }
+        INFO("worst |h - full sum| " << worst << " m over " << every << " sources");
+        CHECK(worst <= 1e-7 * every);
+        CHECK(worst < 1e-6); // in practice far under the per-source allowance
+    }
+}
+
+TEST_CASE("float32 lanes and the double path sum the same terms: within 1e-7 m") {
+    for (int order : {1, 2})
+        for (int grid : {61, 256}) { // 61: runs that end mid-vector
+            scene s = busy_pond(order, grid);
+            wave_sources src = collect_wave_sources(s);
+            heightfield_work w32, w64;
+            field a = compute_heightfield(s, src, heightfield_precision::float32, &w32);
+            field b = compute_heightfield(s, src, heightfield_precision::float64, &w64);
+            CHECK(w32.evaluated == w64.evaluated);
+            double worst = 0;
+            for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::fabs(double(a.v[k]) - b.v[k]));
+            INFO("order " << order << ", grid " << grid << ", " << heightfield_simd() << ": worst " << worst << " m");
+            CHECK(worst < 1e-7);
+        }
 }
 
 TEST_CASE("a fresh impulse at t = 1e7 s has a small, exact phase") {

@@ -3,6 +3,7 @@
 // that matter here (a render thread whose clock reading is older than the
 // newest impulse) are set up exactly instead of waited for.
 #include "core/backend.h"
+#include "core/heightfield.h"
 #include "pond.h"
 
 #include <catch2/catch.hpp>
@@ -70,4 +71,38 @@ TEST_CASE("an impulse that starts after the frame being rendered is rendered onc
     CHECK(m2["time"].get<double>() > msg["t"].get<double>());
     CHECK(m2["plan"]["flat"] == false);
     CHECK(m2["plan"]["live_impulses"] == 1);
+}
+
+TEST_CASE("a pebble leaves the pond when its bound says, long before 10.6 s, and the pond is then still",
+          "[pond]") {
+    pond::server_limits lim;
+    pond::pond p("t", lim, [] {});
+    auto viewer = std::make_shared<recording_viewer>();
+    p.join(1, viewer, pond::viewer_prefs{});
+    auto b = pond::make_cpu_backend();
+    auto wake = pond::steady_clock::now() + 1s;
+
+    // When the renderer's rule (MODEL.md section 2) kills a pebble at the centre.
+    pond::scene s = pond::parse_scene(nlohmann::json::object());
+    pond::impulse im{0.5, 0.5, 0.0, 1.0};
+    double lo = 0, hi = 10.6;
+    while (hi - lo > 1e-3) (pond::impulse_dead(s, im, 0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+    INFO("the pebble dies at " << hi << " s");
+    REQUIRE(hi < 6.0); // exp(-beta tau) alone would keep it 10.6 s
+
+    nlohmann::json pebble = {{{"x", 0.5}, {"y", 0.5}, {"t", 0.0}}};
+    p.apply_patch({{"time", lo - 0.3}, {"impulses", pebble}}, 1);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    CHECK(viewer->meta(viewer->frames.size() - 1)["plan"]["live_impulses"] == 1);
+    CHECK(p.summary(false)["impulses"].size() == 1);
+
+    p.apply_patch({{"time", hi + 0.2}}, 1); // a moment after its death
+    std::this_thread::sleep_for(50ms);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    auto last = viewer->meta(viewer->frames.size() - 1);
+    CHECK(last["plan"]["live_impulses"] == 0);
+    CHECK(last["plan"]["flat"] == true);
+    CHECK(p.summary(false)["impulses"].empty()); // the server dropped it too
+    std::this_thread::sleep_for(50ms);
+    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::idle); // still
 }

@@ -18,6 +18,7 @@ void run_heightfield(gl_resources& r, const frame_inputs& in) {
         p[3] = src[k].gain;
         p[4] = src[k].phase; // omega tau mod 2 pi, reduced on the host
         p[5] = src[k].front * src[k].front;
+        p[6] = src[k].inner > 0 ? src[k].inner * src[k].inner : -1.0; // left out nearer (MODEL.md section 2)
     }
     const std::size_t chunk_bytes = chunk * 8 * sizeof(double);
     const std::size_t chunks = std::max<std::size_t>(1, (src.size() + chunk - 1) / chunk);

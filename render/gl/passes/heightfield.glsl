@@ -14,7 +14,9 @@ layout(r32f, binding = 0) uniform image2D h_out;
 #else
 layout(r32f, binding = 0) uniform writeonly image2D h_out;
 #endif
-// Two dvec4 per source: (x, y, front, gain), (phase, front^2, -, -).
+// Two dvec4 per source: (x, y, front, gain), (phase, front^2, inner^2, -).
+// A cell nearer than `inner` is left out: the source's bound there is under
+// 1e-7 m (MODEL.md section 2); the CPU's runs of cells leave out the same.
 layout(std140, binding = 0) uniform sources_block { dvec4 sources[2 * 512]; };
 
 uniform int n;
@@ -32,8 +34,8 @@ void main() {
         dvec4 a = sources[2 * s];
         dvec2 r = x - a.xy;
         double d2 = dot(r, r);
-        dvec2 b = sources[2 * s + 1].xy;
-        if (d2 <= b.y) {
+        dvec3 b = sources[2 * s + 1].xyz;
+        if (d2 <= b.y && d2 >= b.z) {
             float d = sqrt(float(d2));
             h += float(a.w) * exp(-alpha * (float(a.z) - d)) * sin(wavenumber * d - float(b.x));
         }

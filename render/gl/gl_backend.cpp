@@ -87,6 +87,16 @@ struct gl_backend::impl {
                 throw std::runtime_error("POND_GL_HALF: must be 0 or 1 (RGBA16F targets), got '" + v + "'");
             res.half_targets = v == "1";
         }
+        // Where the heightfield is summed: on llvmpipe the "GPU" is these same
+        // cores, and the host's float32 SIMD evaluator is several times faster
+        // than the shader there (docs/gl.md): sum on the host and upload.
+        host_heightfield = ctx.software();
+        if (const char* where = std::getenv("POND_GL_HEIGHTFIELD")) {
+            const std::string v = where;
+            if (v != "host" && v != "shader")
+                throw std::runtime_error("POND_GL_HEIGHTFIELD: must be host or shader, got '" + v + "'");
+            host_heightfield = v == "host";
+        }
         if (const char* after = std::getenv("POND_GL_FAIL_AFTER")) {
             char* end = nullptr;
             long v = std::strtol(after, &end, 10);
@@ -99,6 +109,7 @@ struct gl_backend::impl {
 
     // Fault switch: after this many frames every render fails, as on a lost context.
     long fail_after = -1, frames_run = 0;
+    bool host_heightfield = false; // sum h on the CPU and upload it (POND_GL_HEIGHTFIELD)
 
     frame run(const render_request& rq, const display_desc* d, std::vector<std::uint8_t>* rgb);
     void upload_pattern(const render_request& rq, const scene& s);
@@ -207,15 +218,25 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
         const std::string& name = pass.name;
         if (name == "heightfield") {
             t.begin(name);
-            if (rq.heightfield) res.h.upload_r32f(rq.heightfield->v.data());
-            else gl::run_heightfield(res, in);
+            heightfield_work work;
+            if (rq.heightfield) {
+                res.h.upload_r32f(rq.heightfield->v.data());
+            } else if (host_heightfield) {
+                field h = compute_heightfield(s, src, heightfield_precision::float32, &work);
+                res.h.upload_r32f(h.v.data());
+            } else {
+                gl::run_heightfield(res, in);
+                // Counted on the host: the pass cannot count as it goes.
+                work = {static_cast<double>(src.reaching) * n * n, heightfield_terms(s, src)};
+            }
             t.end();
             h_ready = true;
-            if (!rq.heightfield) // counted on the host: the pass cannot count as it goes
-                f.stats["heightfield"] = {{"source_cells", static_cast<double>(src.reaching) * n * n},
-                                          {"evaluated", heightfield_terms(s, src)},
+            if (!rq.heightfield)
+                f.stats["heightfield"] = {{"source_cells", work.source_cells},
+                                          {"evaluated", work.evaluated},
                                           {"precision", "float32"},
-                                          {"simd", "gl"}};
+                                          {"simd", host_heightfield ? std::string("host ") + heightfield_simd()
+                                                                    : std::string("shader")}};
         } else if (name == "pattern") {
             t.begin(name);
             upload_pattern(rq, s);

@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 # bench.py: the server's measured figures (docs/server.md): click-to-first-frame
-# latency, one viewer at 60 fps, many viewers for a minute with memory, and
+# latency, one viewer at 60 fps, a 4 s pointer drag, many viewers for a minute with memory, and
 # REST render latency with concurrent clients. Starts the real server binary.
 #
 #   /usr/bin/python3 server/bench/bench.py --server build/release/server/pond-server [--backend cpu]
-#       [--only latency,fps60,viewers,rest] [--viewers 32] [--seconds 60]
+#       [--only latency,fps60,drag,viewers,rest] [--viewers 32] [--seconds 60]
 import argparse
 import asyncio
 import http.client
 import json
+import math
 import os
 import random
 import statistics
@@ -67,6 +68,40 @@ async def fps60(s, seconds, size):
             render.append(m[0]["render_ms"])
     await v.close()
     return n / (time.time() - t0), statistics.median(render)
+
+
+async def drag(s, grid, rate=20.0, drag_s=4.0, watch_s=3.0):
+    """A pointer drag as a person makes it: `rate` impulses a second round a
+    circle for `drag_s` seconds, then `watch_s` seconds of watching; one viewer
+    at 30 fps. Returns the frames per second it received in each phase and the
+    median render time (issue 13: after the drag the viewer keeps >= 27 fps)."""
+    v = await Viewer.join(s, pond="drag", size=grid, fps=30)
+    await v.send({"type": "scene", "scene": {"grid": grid}})  # the model's waves: what a person gets
+    await v.next_text("scene")
+    await v.next_frame()
+    frames = {"drag": 0, "after": 0}
+    render = {"drag": [], "after": []}
+    t0 = time.time()
+    sent = 0
+    while True:
+        now = time.time() - t0
+        if now >= drag_s + watch_s:
+            break
+        phase = "drag" if now < drag_s else "after"
+        if phase == "drag" and sent < now * rate:
+            a = 2 * 3.141592653589793 * now / drag_s
+            await v.send({"type": "impulse", "x": 0.5 + 0.3 * math.cos(a), "y": 0.5 + 0.3 * math.sin(a)})
+            sent += 1
+        try:
+            kind, m = await v.recv(timeout=max(0.001, min(1.0 / rate, drag_s + watch_s - now)))
+        except TimeoutError:
+            continue
+        if kind == "frame":
+            frames[phase] += 1
+            render[phase].append(m[0]["render_ms"])
+    await v.close()
+    return {k: (frames[k] / (drag_s if k == "drag" else watch_s), statistics.median(render[k]) if render[k] else 0)
+            for k in frames}, sent
 
 
 async def many(s, count, seconds, size):
@@ -132,7 +167,7 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--server", required=True)
     p.add_argument("--backend", default="cpu")
-    p.add_argument("--only", default="latency,fps60,viewers,rest")
+    p.add_argument("--only", default="latency,fps60,drag,viewers,rest")
     p.add_argument("--viewers", type=int, default=32)
     p.add_argument("--seconds", type=int, default=60)
     p.add_argument("--clicks", type=int, default=200)
@@ -159,6 +194,12 @@ def main():
             print(f"{a.viewers} viewers x 30 fps for {a.seconds} s at 256^2: per-viewer fps min {lo:.1f} median {med:.1f}; "
                   f"server RSS first {statistics.mean(first) / 1024:.1f} MiB, last {statistics.mean(last) / 1024:.1f} MiB, "
                   f"max {max(r for t, r in rss) / 1024:.1f} MiB")
+        if "drag" in only:
+            for grid in (256,):
+                phases, sent = asyncio.run(drag(s, grid))
+                print(f"a 4 s drag at 20 impulses/s ({sent} sent), one viewer at 30 fps, {grid}^2: "
+                      f"{phases['drag'][0]:.1f} fps while dragging (median render {phases['drag'][1]:.1f} ms), "
+                      f"{phases['after'][0]:.1f} fps in the 3 s after (median render {phases['after'][1]:.1f} ms)")
         if "rest" in only:
             rest(s, 1, 5, 256)  # warm up
             t = rest(s, 2, 50, 256)

@@ -179,3 +179,36 @@ TEST_CASE("POND_GL_HALF=1 renders with RGBA16F targets and other values are refu
     CHECK(rms > 1e-6);
     CHECK(rms < 1e-2);
 }
+
+TEST_CASE("the heightfield summed by the shader and on the host agree, term for term") {
+    // On llvmpipe the backend sums h on the host by default; POND_GL_HEIGHTFIELD picks.
+    scene s;
+    s.grid = 128;
+    s.time = 8.0;
+    s.waves.reflection_order = 2;
+    for (int k = 0; k < 40; ++k) // old and fresh pebbles: sources left out, cells behind fronts left out
+        s.impulses.push_back({0.05 + 0.9 * std::fmod(k * 0.618034, 1.0), 0.05 + 0.9 * std::fmod(k * 0.754878, 1.0),
+                              8.0 - 0.2 * k, k % 3 ? 1.0 : -1.5});
+    auto with = [&](const char* where) {
+        ::setenv("POND_GL_HEIGHTFIELD", where, 1);
+        auto b = make_gl_backend();
+        ::unsetenv("POND_GL_HEIGHTFIELD");
+        render_request rq;
+        rq.s = s;
+        return b->render(rq);
+    };
+    frame shader = with("shader"), host = with("host");
+    CHECK(shader.stats["heightfield"]["simd"] == "shader");
+    CHECK(host.stats["heightfield"]["simd"].get<std::string>().starts_with("host "));
+    CHECK(shader.stats["heightfield"]["evaluated"] == host.stats["heightfield"]["evaluated"]);
+    CHECK(shader.stats["heightfield"]["evaluated"].get<double>() < shader.stats["heightfield"]["source_cells"].get<double>());
+    REQUIRE(shader.h.n == host.h.n);
+    double worst = 0;
+    for (std::size_t k = 0; k < host.h.size(); ++k)
+        worst = std::max(worst, std::fabs(double(shader.h.v[k]) - host.h.v[k]));
+    INFO("worst |h_shader - h_host| " << worst << " m");
+    CHECK(worst < 1e-7);
+    ::setenv("POND_GL_HEIGHTFIELD", "gpu", 1);
+    CHECK_THROWS_WITH(make_gl_backend(), Catch::Contains("POND_GL_HEIGHTFIELD"));
+    ::unsetenv("POND_GL_HEIGHTFIELD");
+}

@@ -176,7 +176,15 @@ class server_process {
             if (std::regex_search(line, m, re)) port_ = static_cast<unsigned short>(std::stoi(m[1]));
         }
         INFO(log_);
-        if (port_ == 0) FAIL("waited " << since(t0) << " s for the server's 'listening on' line");
+        if (port_ == 0) {
+            int status = 0;
+            if (waitpid(pid_, &status, WNOHANG) == pid_) {
+                pid_ = -1;
+                FAIL("the server exited (status " << status << ") after " << since(t0)
+                                                  << " s, before its 'listening on' line");
+            }
+            FAIL("waited " << since(t0) << " s for the server's 'listening on' line");
+        }
         drain_ = std::thread([this] {
             std::string l;
             while (read_line(l, steady::time_point::max())) {

@@ -20,6 +20,7 @@ mkdirSync(ARTIFACTS, { recursive: true });
 // in cli/ is false), the same entry point as `pond-server ARGS`.
 export function serverCommand() {
   const probe = spawnSync(POND_BIN, ['serve', '--help'], { encoding: 'utf8', timeout: 10000 });
+  if (probe.error?.code === 'ETIMEDOUT') throw new WaitTimeout(`waited 10.0 s for \`${POND_BIN} serve --help\` to answer`);
   if (probe.error) throw new Error(`cannot run ${POND_BIN}: ${probe.error.message}`);
   if (!/has no server/.test(`${probe.stderr}${probe.stdout}`)) return { bin: POND_BIN, pre: ['serve'], via: 'pond serve' };
   const alt = process.env.POND_SERVER_BIN || path.resolve(path.dirname(POND_BIN), '../server/pond-server');
@@ -28,6 +29,49 @@ export function serverCommand() {
 }
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+// Every wait in these tests has a deadline, and a missed one says what it
+// waited for and for how long (playwright's own says "Timeout 15000ms
+// exceeded" and the call). A test that fails this way fails in seconds, not at
+// CTest's timeout.
+export class WaitTimeout extends Error {}
+
+const secs = (ms) => (ms / 1000).toFixed(1);
+
+// wait(timeout): a promise; a playwright call or fetch given that timeout,
+// or any promise at all (it is raced against the same deadline).
+export async function within(what, timeout, wait) {
+  let timer;
+  const expired = new Promise((_, reject) => {
+    timer = setTimeout(() => reject(Object.assign(new Error('deadline'), { name: 'TimeoutError' })), timeout);
+  });
+  try {
+    return await Promise.race([wait(timeout), expired]);
+  } catch (e) {
+    if (e?.name !== 'TimeoutError') throw e;
+    const detail = e.message === 'deadline' ? '' : ` (${e.message.split('\n')[0]})`;
+    throw new WaitTimeout(`waited ${secs(timeout)} s for ${what}${detail}`);
+  } finally {
+    clearTimeout(timer);
+  }
+}
+
+// fetch with a deadline on the answer and its body: { res, body } (body a Buffer).
+export function fetchWithin(url, init = {}, timeout = 30000) {
+  return within(`${init.method || 'GET'} ${url}`, timeout, async (ms) => {
+    const res = await fetch(url, { ...init, signal: AbortSignal.timeout(ms) });
+    return { res, body: Buffer.from(await res.arrayBuffer()) };
+  });
+}
+
+// Each test's own deadline, far above what a test takes: page.evaluate, the
+// mouse and the keyboard have none of their own, and a page that hangs in one
+// fails its test here ("test timed out after 120000ms"), not at CTest's timeout.
+export const TEST_TIMEOUT = 120000;
+
+// page.goto with a deadline that names the page.
+export const goto = (page, url, timeout = 30000) =>
+  within(`${url} to load`, timeout, (ms) => page.goto(url, { timeout: ms }));
 
 export function freePort() {
   return new Promise((resolve, reject) => {
@@ -70,11 +114,12 @@ export class PondServer {
       const early = await Promise.race([exited, sleep(100).then(() => null)]);
       if (early) throw new Error(`pond serve exited (${JSON.stringify(early)}):\n${this.log.slice(-20).join('\n')}`);
       try {
-        const r = await fetch(`${this.origin}/readyz`);
+        // 2 s an answer: a server that accepts and never answers is retried, not waited for.
+        const r = await fetch(`${this.origin}/readyz`, { signal: AbortSignal.timeout(2000) });
         if (r.ok) return;
       } catch {}
     }
-    throw new Error(`pond serve not ready on ${this.origin} after ${timeoutMs} ms:\n${this.log.slice(-20).join('\n')}`);
+    throw new WaitTimeout(`waited ${secs(timeoutMs)} s for pond serve to be ready on ${this.origin}:\n${this.log.slice(-20).join('\n')}`);
   }
 
   // Throws with the server's last log lines when it is no longer running.
@@ -92,7 +137,7 @@ export class PondServer {
     const done = await Promise.race([p.exitedPromise, sleep(8000).then(() => null)]);
     if (!done) {
       p.kill('SIGKILL');
-      await p.exitedPromise;
+      await within(`pond server (pid ${p.pid}) to exit after SIGKILL`, 10000, () => p.exitedPromise);
     }
     this.proc = null;
   }
@@ -100,7 +145,8 @@ export class PondServer {
 
 export async function launchBrowser() {
   const userDataDir = mkdtempSync(path.join(os.tmpdir(), 'pond-chromium-'));
-  const context = await chromium.launchPersistentContext(userDataDir, {
+  const launch = (timeout) => chromium.launchPersistentContext(userDataDir, {
+    timeout,
     executablePath: CHROMIUM,
     headless: true,
     args: [
@@ -115,20 +161,27 @@ export async function launchBrowser() {
     ],
     viewport: { width: 1280, height: 860 },
   });
+  const context = await within(`${CHROMIUM} to start`, 30000, launch);
+  // Playwright's own default, said here: every action (click, textContent, ...)
+  // waits at most 30 s for its element, and its error names the action and the locator.
+  context.setDefaultTimeout(30000);
   return {
     context,
     async close() {
-      await context.close().catch(() => {});
-      rmSync(userDataDir, { recursive: true, force: true });
+      try {
+        await within('chromium to close', 10000, () => context.close()).catch((e) => {
+          if (e instanceof WaitTimeout) throw e; // any other error: it is gone already
+        });
+      } finally {
+        rmSync(userDataDir, { recursive: true, force: true });
+      }
     },
   };
 }
 
 // Waits for a predicate evaluated in the page; returns its value.
 export async function waitFor(page, fn, arg, { timeout = 15000, what = 'condition' } = {}) {
-  const h = await page.waitForFunction(fn, arg, { timeout, polling: 50 }).catch((e) => {
-    throw new Error(`timed out waiting for ${what}: ${e.message.split('\n')[0]}`);
-  });
+  const h = await within(what, timeout, (ms) => page.waitForFunction(fn, arg, { timeout: ms, polling: 50 }));
   return h.jsonValue();
 }
 

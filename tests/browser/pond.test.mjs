@@ -7,7 +7,8 @@ import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import {
-  PondServer, freePort, launchBrowser, waitFor, canvasLuma, diffCentroid, diffShareNear, sleep, ARTIFACTS,
+  PondServer, freePort, launchBrowser, waitFor, within, goto, canvasLuma, diffCentroid, diffShareNear, sleep, ARTIFACTS,
+  TEST_TIMEOUT,
 } from './harness.mjs';
 
 let server;
@@ -39,7 +40,7 @@ async function openPond(name, { viewport } = {}) {
   });
   page.problems = problems;
   server.assertAlive('before opening the page');
-  await page.goto(`${server.origin}/?pond=${encodeURIComponent(name)}`);
+  await goto(page, `${server.origin}/?pond=${encodeURIComponent(name)}`);
   try {
     await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
       what: 'the page to go live and draw a frame',
@@ -53,7 +54,7 @@ async function openPond(name, { viewport } = {}) {
 
 const drawn = (page) => page.evaluate(() => window.pond.frames.drawn);
 
-test('the page loads, joins the pond and frames arrive (pixels change over time)', async () => {
+test('the page loads, joins the pond and frames arrive (pixels change over time)', { timeout: TEST_TIMEOUT }, async () => {
   const page = await openPond(`a-${uniq}`);
   assert.equal(await page.textContent('#pond-name'), `a-${uniq}`);
   assert.equal(await page.getAttribute('#conn', 'data-state'), 'live');
@@ -85,7 +86,7 @@ test('the page loads, joins the pond and frames arrive (pixels change over time)
   await page.close();
 });
 
-test('a click makes a ripple centred near the click; latency is measured', async () => {
+test('a click makes a ripple centred near the click; latency is measured', { timeout: TEST_TIMEOUT }, async () => {
   const page = await openPond(`b-${uniq}`);
   const before = await canvasLuma(page);
   const box = await page.locator('#view').boundingBox();
@@ -110,7 +111,7 @@ test('a click makes a ripple centred near the click; latency is measured', async
   await page.close();
 });
 
-test('click-to-frame latency and frames/s over ten clicks', async () => {
+test('click-to-frame latency and frames/s over ten clicks', { timeout: TEST_TIMEOUT }, async () => {
   const page = await openPond(`lat-${uniq}`);
   const box = await page.locator('#view').boundingBox();
   for (let i = 0; i < 10; i++) {
@@ -140,7 +141,7 @@ test('click-to-frame latency and frames/s over ten clicks', async () => {
   await page.close();
 });
 
-test('a drag sends a rate-limited trail (<= 20/s, no rate_limited errors)', async () => {
+test('a drag sends a rate-limited trail (<= 20/s, no rate_limited errors)', { timeout: TEST_TIMEOUT }, async () => {
   const page = await openPond(`drag-${uniq}`);
   const box = await page.locator('#view').boundingBox();
   const n0 = await page.evaluate(() => window.pond.pointer.sentCount);
@@ -163,7 +164,7 @@ test('a drag sends a rate-limited trail (<= 20/s, no rate_limited errors)', asyn
   await page.close();
 });
 
-test('toggling an effect changes the plan shown, and every viewer of the pond follows', async () => {
+test('toggling an effect changes the plan shown, and every viewer of the pond follows', { timeout: TEST_TIMEOUT }, async () => {
   const name = `c-${uniq}`;
   const page = await openPond(name);
   const other = await openPond(name);
@@ -194,7 +195,7 @@ test('toggling an effect changes the plan shown, and every viewer of the pond fo
     [...document.querySelectorAll('#plan-effects li.on')].some((l) => l.textContent === 'scattering'), null, { what: 'scattering back in the plan' });
   // A server error is shown plainly, with its field.
   await page.evaluate(() => window.pond.send({ type: 'scene', scene: { water: { scattering: -1 } } }));
-  await page.waitForSelector('#errors .error', { timeout: 5000 });
+  await within("the server's error to be shown (#errors .error)", 5000, (timeout) => page.waitForSelector('#errors .error', { timeout }));
   const err = await page.textContent('#errors .error');
   assert.match(err, /bad_request/);
   assert.match(err, /scene\.water\.scattering/);
@@ -203,7 +204,7 @@ test('toggling an effect changes the plan shown, and every viewer of the pond fo
   await other.close();
 });
 
-test('after a server restart on the same port the page reconnects and frames flow again', async () => {
+test('after a server restart on the same port the page reconnects and frames flow again', { timeout: TEST_TIMEOUT }, async () => {
   const page = await openPond(`d-${uniq}`);
   const connects0 = await page.evaluate(() => window.pond.conn.connects);
   const drawn0 = await drawn(page);
@@ -228,7 +229,7 @@ test('after a server restart on the same port the page reconnects and frames flo
   await page.close();
 });
 
-test('screenshots, wide and phone-narrow; no horizontal scroll on the phone', async () => {
+test('screenshots, wide and phone-narrow; no horizontal scroll on the phone', { timeout: TEST_TIMEOUT }, async () => {
   for (const [tag, viewport] of [['wide', { width: 1280, height: 860 }], ['phone', { width: 390, height: 844 }]]) {
     const page = await openPond(`e-${tag}-${uniq}`, { viewport });
     await page.evaluate(() => {

@@ -5,7 +5,7 @@
 // an orbit; REST renders the same view with a camera, and refuses png16.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { PondServer, freePort, launchBrowser, waitFor, canvasLuma } from './harness.mjs';
+import { PondServer, freePort, launchBrowser, waitFor, goto, fetchWithin, canvasLuma, TEST_TIMEOUT } from './harness.mjs';
 
 let server;
 let browser;
@@ -24,11 +24,11 @@ after(async () => {
 
 const meanDiff = (a, b) => a.v.reduce((s, x, i) => s + Math.abs(x - b.v[i]), 0) / a.v.length;
 
-test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dropped', async () => {
+test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dropped', { timeout: TEST_TIMEOUT }, async () => {
   const page = await browser.context.newPage();
   const problems = [];
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  await page.goto(`${server.origin}/?pond=${encodeURIComponent(`sv-${uniq}`)}`);
+  await goto(page, `${server.origin}/?pond=${encodeURIComponent(`sv-${uniq}`)}`);
   await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
     what: 'the page to go live',
   });
@@ -78,29 +78,28 @@ test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dr
   await page.close();
 });
 
-test('REST renders the scene view with a camera and a size, and only as png', async () => {
-  const r = await fetch(`${server.origin}/api/v1/render?view=scene&size=320x240&grid=64&camera.yaw=30&camera.cutaway=true`);
+test('REST renders the scene view with a camera and a size, and only as png', { timeout: TEST_TIMEOUT }, async () => {
+  const url = `${server.origin}/api/v1/render?view=scene&size=320x240&grid=64&camera.yaw=30&camera.cutaway=true`;
+  const { res: r, body: png } = await fetchWithin(url);
   assert.equal(r.status, 200);
   assert.equal(r.headers.get('content-type'), 'image/png');
   assert.equal(r.headers.get('x-pond-view'), 'scene');
-  const png = Buffer.from(await r.arrayBuffer());
   assert.equal(png.readUInt32BE(16), 320); // IHDR width, height
   assert.equal(png.readUInt32BE(20), 240);
-  const post = await fetch(`${server.origin}/api/v1/render`, {
+  const { res: post, body: postPng } = await fetchWithin(`${server.origin}/api/v1/render`, {
     method: 'POST',
     body: JSON.stringify({ view: 'scene', grid: 64, camera: { pitch: 90 } }),
   });
   assert.equal(post.status, 200);
-  const postPng = Buffer.from(await post.arrayBuffer());
   assert.equal(postPng.readUInt32BE(16), 512);
   assert.equal(postPng.readUInt32BE(20), 384);
-  const bad = await fetch(`${server.origin}/api/v1/render?view=scene&format=png16`);
-  assert.equal(bad.status, 400);
-  assert.equal((await bad.json()).error.field, 'format');
-  const badCam = await fetch(`${server.origin}/api/v1/render?view=scene&camera.pitch=0`);
-  assert.equal(badCam.status, 400);
-  assert.equal((await badCam.json()).error.field, 'camera.pitch');
-  const badSize = await fetch(`${server.origin}/api/v1/render?view=scene&size=9x9`);
-  assert.equal(badSize.status, 400);
-  assert.equal((await badSize.json()).error.field, 'size');
+  const bad = await fetchWithin(`${server.origin}/api/v1/render?view=scene&format=png16`);
+  assert.equal(bad.res.status, 400);
+  assert.equal(JSON.parse(bad.body).error.field, 'format');
+  const badCam = await fetchWithin(`${server.origin}/api/v1/render?view=scene&camera.pitch=0`);
+  assert.equal(badCam.res.status, 400);
+  assert.equal(JSON.parse(badCam.body).error.field, 'camera.pitch');
+  const badSize = await fetchWithin(`${server.origin}/api/v1/render?view=scene&size=9x9`);
+  assert.equal(badSize.res.status, 400);
+  assert.equal(JSON.parse(badSize.body).error.field, 'size');
 });

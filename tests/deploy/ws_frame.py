@@ -64,9 +64,17 @@ async def poke(ws, every):
         await asyncio.sleep(every)
 
 
+async def opened(url, args):
+    """The connection, its handshake done within --timeout seconds."""
+    try:
+        return await websockets.connect(url, max_size=64 << 20, open_timeout=args.timeout, close_timeout=2)
+    except asyncio.TimeoutError:
+        raise FrameError(f"waited {args.timeout} s for the WebSocket handshake") from None
+
+
 async def viewer(url, args):
-    async with websockets.connect(url, max_size=64 << 20, open_timeout=args.timeout,
-                                  close_timeout=2) as ws:
+    ws = await opened(url, args)
+    try:
         upstream = ws.response_headers.get("X-Pond-Upstream")
         hello = {"type": "hello", "version": 1}
         if args.fps:
@@ -79,25 +87,32 @@ async def viewer(url, args):
         poker = None
         if getattr(args, "impulse_every", 0):
             poker = asyncio.ensure_future(poke(ws, args.impulse_every))
-        frames, png_bytes, first_meta = 0, 0, None
+        frames, texts, png_bytes, first_meta = 0, 0, 0, None
         start = time.monotonic()
         deadline = start + args.seconds if args.seconds else None
+        # Without --seconds each frame has --timeout s to come, from the one
+        # before: the text messages between (stats, every second) do not
+        # restart that wait, or a still pond would keep it waiting for ever.
+        frame_by = start + args.timeout
         while True:
             if deadline is None and frames >= args.frames:
                 break
-            wait = args.timeout if deadline is None else deadline - time.monotonic()
-            if wait <= 0:
-                break
+            wait = (frame_by if deadline is None else deadline) - time.monotonic()
             try:
+                if wait <= 0:
+                    raise asyncio.TimeoutError
                 message = await asyncio.wait_for(ws.recv(), timeout=wait)
             except asyncio.TimeoutError:
                 if deadline is not None:
                     break
-                raise FrameError(f"no frame within {args.timeout} s (got {frames})") from None
+                raise FrameError(f"waited {args.timeout} s for a frame (got {frames} of {args.frames}, "
+                                 f"and {texts} text messages)") from None
             if isinstance(message, str):
+                texts += 1
                 continue  # text messages carry status, not frames
             meta, n = parse_frame(message)
             frames += 1
+            frame_by = time.monotonic() + args.timeout
             png_bytes += n
             if first_meta is None:
                 first_meta = meta
@@ -105,11 +120,13 @@ async def viewer(url, args):
         if poker:
             poker.cancel()
         if frames == 0:
-            raise FrameError("no frame message received")
+            raise FrameError(f"no frame message received in {args.seconds} s")
         if args.hold:
             await asyncio.sleep(args.hold)
         return {"url": url, "frames": frames, "fps": round(frames / elapsed, 2) if args.seconds else None,
                 "png_bytes": png_bytes // frames, "upstream": upstream, "meta": first_meta}
+    finally:
+        await ws.close()  # close_timeout bounds it
 
 
 async def main():

@@ -26,7 +26,7 @@ import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pondclient import Server, parse_frame  # noqa: E402
+from pondclient import Server, TimedOut, connect, parse_frame, within  # noqa: E402
 
 import websockets  # noqa: E402
 
@@ -62,14 +62,17 @@ async def run_viewer(a, url, v, stop):
     if v.kind == "slow":
         # No client keep-alive pings: a reader this slow would time its own pings out (1011).
         kw.update(max_queue=1, read_limit=4096, ping_interval=None, close_timeout=2)
-    ws = await websockets.connect(f"{url}?pond={v.pond}", **kw)
+    ws = await connect(f"{url}?pond={v.pond}", **kw)
     size = a.slow_size if v.kind == "slow" else a.size  # bigger frames fill a slow reader's socket sooner
     await ws.send(json.dumps({"type": "hello", "version": 1, "size": size, "fps": a.fps}))
-    while True:
-        m = json.loads(await ws.recv())
-        if m["type"] == "hello":
-            v.id = m["viewer"]
-            break
+
+    async def hello():
+        while True:
+            m = json.loads(await ws.recv())
+            if m["type"] == "hello":
+                return m
+
+    v.id = (await within(hello(), 30, f"the hello of a {v.kind} viewer of {v.pond}"))["viewer"]
     if v.kind == "clicker":
         await ws.send(json.dumps({"type": "scene", "scene": {"grid": a.grid, "waves": {"beta": a.beta}}}))
 
@@ -194,9 +197,18 @@ async def soak(a):
         l1 = time.time()
         rest_stop.set()
         stop.set()
-        await asyncio.gather(*tasks, return_exceptions=True)
+        # Each viewer stops within a second of `stop` and closes within its close_timeout (10 s at most).
+        results = await within(asyncio.gather(*tasks, return_exceptions=True), 30,
+                               f"the {len(tasks)} viewers to stop and close")
+        for v, r in zip(fast + slow, results):
+            if isinstance(r, BaseException):
+                print(f"viewer {v.id} ({v.kind}, {v.pond}) failed: {type(r).__name__}: {r}")
+        # A REST client finishes the render it has in flight (30 s at most: its urlopen timeout).
+        deadline = time.monotonic() + 35
         for t in rest_threads:
-            t.join(30)
+            t.join(max(0, deadline - time.monotonic()))
+        if any(t.is_alive() for t in rest_threads):
+            raise TimedOut("waited 35 s for the REST clients to finish their last render")
         await asyncio.sleep(0.5)  # the server logs each viewer's leave line
     finally:
         rc, dt = s.stop()

@@ -16,10 +16,9 @@ import struct
 import sys
 import threading
 import time
-import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pondclient import Server, Viewer, decode_png  # noqa: E402
+from pondclient import Server, TimedOut, Viewer, decode_png, http  # noqa: E402
 
 import websockets  # noqa: E402
 
@@ -39,7 +38,7 @@ def unexpected(log):
 
 
 def get_json(url, timeout=5):
-    return json.loads(urllib.request.urlopen(url, timeout=timeout).read())
+    return json.loads(http(url, timeout)[1])
 
 
 def viewers_of(s, pond):
@@ -50,6 +49,7 @@ def viewers_of(s, pond):
 
 
 def wait_for(pred, timeout, step=0.1):
+    """Seconds until pred() held, or None after `timeout` s (callers say what they waited for)."""
     t0 = time.time()
     while time.time() - t0 < timeout:
         if pred():
@@ -58,15 +58,26 @@ def wait_for(pred, timeout, step=0.1):
     return None
 
 
+def recv_within(sk, n, seconds, what):
+    """sk.recv(n), or TimedOut after `seconds` without a byte."""
+    sk.settimeout(seconds)
+    try:
+        return sk.recv(n)
+    except TimeoutError:
+        raise TimedOut(f"waited {seconds:.1f} s for {what}") from None
+
+
 def raw_ws(port, pond, size=256):
     """A WebSocket by hand on a plain socket: upgrade, then a masked hello."""
-    sk = socket.create_connection(("127.0.0.1", port))
+    sk = socket.create_connection(("127.0.0.1", port), timeout=10)
     key = base64.b64encode(os.urandom(16)).decode()
     sk.sendall((f"GET /ws?pond={pond} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\n"
                 f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
     head = b""
     while b"\r\n\r\n" not in head:
-        head += sk.recv(1)
+        b = recv_within(sk, 1, 10, f"the answer to the WebSocket upgrade (got {head!r})")
+        assert b, f"closed before the end of the upgrade answer: {head!r}"
+        head += b
     assert head.startswith(b"HTTP/1.1 101"), head
     payload = json.dumps({"type": "hello", "version": 1, "size": size, "fps": 60}).encode()
     mask = os.urandom(4)
@@ -84,24 +95,23 @@ async def viewer_reset_mid_frame():
             # A moving pond, so 1024-px frames (hundreds of KB) keep coming.
             await keeper.send({"type": "impulse", "x": 0.2 + 0.03 * i, "y": 0.5})
             sk = raw_ws(s.port, "reset", size=1024)
-            sk.settimeout(10)
             got = 0
             while got < 16384:  # the hello and the start of a frame: cut mid-frame
-                chunk = sk.recv(4096)
+                chunk = recv_within(sk, 4096, 10, f"the hello and a 1024-px frame (got {got} of 16384 bytes)")
                 assert chunk, "closed early"
                 got += len(chunk)
             sk.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
             sk.close()  # RST, with the server's frame half sent
         left = wait_for(lambda: viewers_of(s, "reset") == 1, 10)
-        assert left is not None, f"viewers still counted: {viewers_of(s, 'reset')}"
+        assert left is not None, f"waited 10 s for the pond's viewer count to fall to 1; still {viewers_of(s, 'reset')}"
         await keeper.send({"type": "impulse", "x": 0.5, "y": 0.5})
         imp = await keeper.next_text("impulse")
-        await keeper.next_frame(pred=lambda m: imp["id"] in m["impulses"])
+        await keeper.next_frame(pred=lambda m: imp["id"] in m["impulses"], what=f"a frame listing impulse {imp['id']}")
         # The sessions themselves are gone too (the gauge drops when a session is destroyed,
         # after its last handler; the pond forgets the viewer when its read fails).
-        metric = lambda: "\npond_viewers 1\n" in urllib.request.urlopen(s.url + "/metrics").read().decode()
+        metric = lambda: "\npond_viewers 1\n" in http(s.url + "/metrics")[1].decode()
         freed = wait_for(metric, 10)
-        assert freed is not None, "sessions of reset viewers are still alive"
+        assert freed is not None, "waited 10 s for pond_viewers 1 in /metrics: sessions of reset viewers are still alive"
         print(f"20 resets mid-frame; pond viewer count back to 1 after {left:.2f} s, sessions freed after "
               f"{freed:.2f} s more; the keeper still gets frames")
     finally:
@@ -118,15 +128,14 @@ def half_open_connections():
     s = server(config={"limits": {"ws_idle_timeout_s": 2, "http_timeout_s": 2}})
     try:
         sk = raw_ws(s.port, "half")
-        assert wait_for(lambda: viewers_of(s, "half") == 1, 5) is not None
+        assert wait_for(lambda: viewers_of(s, "half") == 1, 5) is not None, "waited 5 s for the raw viewer to join"
         t0 = time.time()
         gone = wait_for(lambda: viewers_of(s, "half") == 0, 10)
-        assert gone is not None, "the silent viewer is still counted"
+        assert gone is not None, "waited 10 s for the silent viewer to be dropped: it is still counted"
         print(f"silent viewer dropped after {time.time() - t0:.1f} s (idle timeout 2 s)")
-        h = socket.create_connection(("127.0.0.1", s.port))
+        h = socket.create_connection(("127.0.0.1", s.port), timeout=10)
         t0 = time.time()
-        h.settimeout(10)
-        data = h.recv(100)
+        data = recv_within(h, 100, 10, "the server to close a silent HTTP connection (http_timeout_s 2)")
         dt = time.time() - t0
         print(f"silent HTTP connection closed after {dt:.1f} s (timeout 2 s), got {data!r}")
         assert data == b"" and 1.5 < dt < 5, (data, dt)
@@ -168,7 +177,7 @@ def slowloris():
     try:
         threads = []
         for _ in range(30):
-            sk = socket.create_connection(("127.0.0.1", s.port))
+            sk = socket.create_connection(("127.0.0.1", s.port), timeout=10)
             socks.append(sk)
             t = threading.Thread(target=drip, args=(sk,), daemon=True)
             t.start()
@@ -179,11 +188,13 @@ def slowloris():
             assert get_json(s.url + "/livez")["status"] == "ok"
             lat.append(time.time() - t0)
             time.sleep(0.1)
+        deadline = time.monotonic() + 10  # for all of them: each is cut after 2 s
         for t in threads:
-            t.join(10)
-        print(f"30 slowloris clients cut after {min(closed_after):.1f}..{max(closed_after):.1f} s; "
+            t.join(max(0, deadline - time.monotonic()))
+        print(f"30 slowloris clients cut after {min(closed_after, default=0):.1f}..{max(closed_after, default=0):.1f} s; "
               f"/livez meanwhile in at most {max(lat) * 1000:.0f} ms")
-        assert len(closed_after) == 30, len(closed_after)
+        assert len(closed_after) == 30, \
+            f"waited 10 s more for the slowloris clients to be cut: {len(closed_after)} of 30 were"
         assert max(closed_after) < 6, closed_after
         assert max(lat) < 1.0, lat
     finally:
@@ -266,14 +277,14 @@ async def sigterm_while_streaming():
     result = {}
     render_url = s.url + "/api/v1/render?grid=320&method=exact"
     t0 = time.time()
-    urllib.request.urlopen(render_url, timeout=30).read()
+    http(render_url, timeout=30)
     render_s = time.time() - t0
 
     def rest():
         t0 = time.time()
         try:
-            r = urllib.request.urlopen(render_url, timeout=30)
-            result["status"], result["body"] = r.status, r.read()
+            r, body = http(render_url, timeout=30)
+            result["status"], result["body"] = r.status, body
         except Exception as e:  # noqa: BLE001
             result["error"] = repr(e)
         result["s"] = time.time() - t0
@@ -291,18 +302,15 @@ async def sigterm_while_streaming():
         t_term = time.time()
         s.proc.send_signal(signal.SIGTERM)
         codes = []
-        for v in vs:
-            try:
-                while True:
-                    await v.recv(timeout=6)
-            except websockets.ConnectionClosed as c:
-                codes.append(c.code)
+        for i, v in enumerate(vs):
+            codes.append((await v.closed(what=f"the server to close viewer {i} of 8 at SIGTERM")).code)
         t.join(20)
-        rc = s.wait()
+        rc = s.wait(after="SIGTERM")
         dt = time.time() - t_term
         print(f"close codes {codes}; REST {result.get('status')} {len(result.get('body', b''))} bytes "
               f"after {result.get('s', 0):.2f} s; exit {rc} after {dt:.2f} s")
         assert codes == [1001] * 8, codes
+        assert not t.is_alive(), "waited 20 s for the answer to the REST render in flight at SIGTERM"
         assert result.get("end", 0) > t_term, "the REST render was not in flight at SIGTERM (too fast a render)"
         assert result.get("status") == 200 and result["body"][:8] == b"\x89PNG\r\n\x1a\n", (result, s.log)
         assert rc == 0 and dt < 5, (rc, dt)
@@ -365,7 +373,8 @@ async def restart_viewers_reconnect():
         print(f"restart on port {port}: {stats['frames_before']} frames before; {stats['reconnects']} reconnects, "
               f"frames from the new process per viewer {stats['frames_after']} within {time.time() - t0:.1f} s")
         assert stats["frames_before"] >= 4, stats
-        assert stats["reconnects"] >= 4 and min(stats["frames_after"]) >= 5, stats
+        assert stats["reconnects"] >= 4 and min(stats["frames_after"]) >= 5, \
+            f"waited 30 s for 4 viewers to stream 5 frames each from the new process: {stats}"
     finally:
         rc2, _ = s2.stop()
     assert rc2 == 0

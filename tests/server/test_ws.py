@@ -14,7 +14,7 @@ import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pondclient import Server, Viewer, decode_png  # noqa: E402
+from pondclient import Server, Viewer, connect, decode_png, http, within  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -37,12 +37,14 @@ async def impulse_frames_change_near_the_impulse(backend="cpu"):
         await v.send({"type": "impulse", "x": 0.25, "y": 0.75, "tag": 42})
         imp = await v.next_text("impulse")
         assert imp["tag"] == 42 and imp["viewer"] == v.hello["viewer"] and abs(imp["x"] - 0.25) < 1e-12
-        meta, _ = await v.next_frame(pred=lambda m: imp["id"] in m["impulses"])
+        meta, _ = await v.next_frame(pred=lambda m: imp["id"] in m["impulses"],
+                                     what=f"a frame listing impulse {imp['id']}")
         assert meta["frame"] > before_meta["frame"] and meta["plan"]["flat"] is False
         assert meta["width"] == 256 and meta["format"] == "png" and meta["view"] == "caustics"
         assert {p["name"] for p in meta["passes"]} and meta["method"] == "splat"
         # 0.25 s later the ring has radius c * 0.25 = 0.15 m: pixels change near (64, 192), not far away.
-        meta, png = await v.next_frame(pred=lambda m: m["time"] - imp["t"] > 0.25)
+        meta, png = await v.next_frame(pred=lambda m: m["time"] - imp["t"] > 0.25,
+                                       what="a frame more than 0.25 s after the impulse")
         img = decode_png(png).astype(int)
         diff = np.abs(img - before).sum(axis=2)
         near = diff[192 - 50:192 + 50, 64 - 50:64 + 50].mean()
@@ -84,11 +86,9 @@ async def two_viewers_see_the_same_frames():
         for n in common:
             assert fa[n] == fb[n], f"frame {n} differs between viewers"
         # The other pond never saw that impulse.
-        kind, m = await other.recv()
-        while kind != "frame":
-            kind, m = await other.recv()
+        m = await other.next_frame()
         assert imp_a["id"] not in m[0]["impulses"] or m[0]["impulses"] == []
-        ponds = json.loads(urllib.request.urlopen(s.url + "/api/v1/ponds").read())["ponds"]
+        ponds = json.loads(http(s.url + "/api/v1/ponds")[1])["ponds"]
         by = {p["name"]: p for p in ponds}
         assert by["shared"]["viewers"] == 2 and by["elsewhere"]["viewers"] == 1
         for v in (a, b, other):
@@ -129,13 +129,12 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
     try:
         v = await Viewer.join(s, pond="bad", size=64)
         # Before hello, anything else is refused.
-        import websockets
-        raw = await websockets.connect(s.ws_url)
+        raw = await connect(s.ws_url)
         await raw.send('{"type":"impulse","x":0.5,"y":0.5}')
-        e = json.loads(await raw.recv())
+        e = json.loads(await within(raw.recv(), 10, "the error answering an impulse sent before hello"))
         assert e["type"] == "error" and e["code"] == "hello_required", e
         await raw.send('{"type":"hello","version":2}')
-        e = json.loads(await raw.recv())
+        e = json.loads(await within(raw.recv(), 10, "the error answering a hello of version 2"))
         assert e["code"] == "unsupported_version" and e["field"] == "version", e
         await raw.close()
         for i, (text, code, field) in enumerate(BAD):
@@ -155,17 +154,12 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
         await v.send({"type": "impulse", "x": 0.5, "y": 0.5})
         assert (await v.next_text("impulse"))["type"] == "impulse"
         # Abuse: a burst of invalid messages closes the connection with a reason.
-        closed = None
         for _ in range(40):
             try:
                 await v.send("{")
             except Exception:
                 break
-        try:
-            while True:
-                await v.recv(timeout=5)
-        except websockets.ConnectionClosed as c:
-            closed = c
+        closed = await v.closed(what="the server to close a connection that sent 40 invalid messages")
         assert closed is not None and closed.code == 1008 and "invalid" in closed.reason, closed
         # Rate limit: more than this server's 20 impulses in a second.
         w = await Viewer.join(s, pond="rate", size=64)
@@ -184,7 +178,7 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
         # The server still serves others.
         x = await Viewer.join(s, pond="after", size=64)
         await x.next_frame()
-        assert json.loads(urllib.request.urlopen(s.url + "/livez").read())["status"] == "ok"
+        assert json.loads(http(s.url + "/livez")[1])["status"] == "ok"
     finally:
         assert s.stop()[0] == 0
 
@@ -192,7 +186,6 @@ async def bad_inputs_get_errors_and_the_server_keeps_serving():
 async def slow_viewer_does_not_slow_others():
     s = server()
     try:
-        import websockets
         fast = await Viewer.join(s, pond="slow", size=64, fps=30)
         # A light pond (64^2, impulses fade in about 2.5 s) so the CPU backend keeps 30 fps
         # on a shared machine: this test is about the server, not the renderer.
@@ -212,8 +205,7 @@ async def slow_viewer_does_not_slow_others():
 
         alone, _ = await measure(4)
         # The slow viewer asks for the biggest frames at 60 fps and never reads: its socket fills.
-        slow = await websockets.connect(f"{s.ws_url}?pond=slow", max_size=64 << 20, max_queue=1,
-                                        read_limit=1024)
+        slow = await connect(f"{s.ws_url}?pond=slow", max_size=64 << 20, max_queue=1, read_limit=1024)
         await slow.send(json.dumps({"type": "hello", "version": 1, "size": 1024, "fps": 60}))
         slow.transport.pause_reading()
         await measure(2)  # its socket buffers fill
@@ -222,7 +214,7 @@ async def slow_viewer_does_not_slow_others():
               f"server RSS {rss[0] / 1024:.1f} -> {rss[-1] / 1024:.1f} MiB")
         assert beside >= 0.9 * min(30.0, alone), (alone, beside)
         assert rss[-1] - rss[0] < 32 * 1024, "memory grows"
-        metrics = urllib.request.urlopen(s.url + "/metrics").read().decode()
+        metrics = http(s.url + "/metrics")[1].decode()
         dropped = [l for l in metrics.splitlines() if l.startswith("pond_frames_dropped_total")]
         print(dropped[0])
         assert int(float(dropped[0].split()[1])) > 0, "the slow viewer's frames were not dropped"
@@ -234,18 +226,12 @@ async def slow_viewer_does_not_slow_others():
 
 async def sigterm_closes_viewers_going_away():
     s = server()
-    import websockets
     v = await Viewer.join(s, pond="stop", size=64)
     await v.next_frame()
     t_term = time.time()
     s.proc.send_signal(signal.SIGTERM)
-    code = None
-    try:
-        while True:
-            await v.recv(timeout=5)
-    except websockets.ConnectionClosed as c:
-        code = c.code
-    rc = s.wait()
+    code = (await v.closed(what="the server to close the viewer at SIGTERM")).code
+    rc = s.wait(after="SIGTERM")
     dt = time.time() - t_term
     print(f"close code {code}, exit {rc} after {dt:.2f} s")
     assert code == 1001 and rc == 0 and dt < 5
@@ -255,16 +241,15 @@ async def sigterm_does_not_wait_for_a_viewer_that_stopped_reading():
     """A viewer that no longer reads never answers the close: the server waits
     1 s for it (not Beast's suggested 30 s, not the 4.5 s grace) and exits 0."""
     s = server()
-    import websockets
-    ws = await websockets.connect(f"{s.ws_url}?pond=deaf", max_queue=1)
+    ws = await connect(f"{s.ws_url}?pond=deaf", max_queue=1)
     try:
         await ws.send(json.dumps({"type": "hello", "version": 1, "size": 64}))
-        await ws.recv()  # hello: the viewer has joined
+        await within(ws.recv(), 10, "the server's hello")  # the viewer has joined
         ws.transport.pause_reading()
         await asyncio.sleep(0.3)
         t_term = time.time()
         s.proc.send_signal(signal.SIGTERM)
-        rc = await asyncio.get_running_loop().run_in_executor(None, s.wait)
+        rc = await asyncio.get_running_loop().run_in_executor(None, lambda: s.wait(after="SIGTERM"))
         dt = time.time() - t_term
         print(f"exit {rc} after {dt:.2f} s with a viewer that stopped reading")
         assert rc == 0 and 0.9 < dt < 3.5, (rc, dt)
@@ -290,11 +275,10 @@ def rest_render_matches_pond_render():
             for fmt in ("png", "png16", "npy"):
                 out = os.path.join(d, "out." + fmt)
                 subprocess.run([ARGS.cli, "render", "--backend", "cpu", "--scene", path, "--out", out,
-                                "--format", fmt], check=True, capture_output=True)
+                                "--format", fmt], check=True, capture_output=True, timeout=60)
                 req = urllib.request.Request(s.url + "/api/v1/render", data=json.dumps({**scene, "format": fmt}).encode(),
                                              headers={"Content-Type": "application/json"})
-                r = urllib.request.urlopen(req)
-                body = r.read()
+                r, body = http(req, timeout=30)
                 assert r.headers["X-Pond-Backend"] == "cpu" and r.headers["X-Pond-Method"] == "splat"
                 assert body == open(out, "rb").read(), f"{fmt}: REST differs from pond render"
                 print(f"{fmt}: {len(body)} bytes, identical")

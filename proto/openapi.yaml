@@ -195,6 +195,7 @@ paths:
         pond_pass_seconds{pass} (histogram), pond_encode_seconds,
         pond_rest_render_seconds, pond_viewers, pond_ponds,
         pond_frames_sent_total, pond_frames_dropped_total,
+        pond_viewer_stalls_total (a viewer owed a frame that nothing sent: a bug, logged; docs/server.md),
         pond_ws_messages_total, pond_errors_total{code},
         pond_http_responses_total{status}.
       responses:

@@ -23,18 +23,9 @@
 #include <unistd.h>
 #include <vector>
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
-using json = nlohmann::json;
+using namespace test_clients; // the clients, and the beast, http, websocket, net, tcp and json names
 
 namespace {
-
-using test_clients::server_process;
-using test_clients::ws_client;
-using test_clients::raw_exchange;
 
 double mean_abs_diff(const pond::png_image& a, const pond::png_image& b, int x0, int y0, int x1, int y1) {
     double s = 0;

@@ -16,6 +16,7 @@ namespace {
 constexpr int lanes = 16;
 typedef float vf __attribute__((vector_size(lanes * sizeof(float))));
 typedef int vi __attribute__((vector_size(lanes * sizeof(int))));
+typedef unsigned vu __attribute__((vector_size(lanes * sizeof(unsigned)))); // for shifts into the sign bit
 
 [[gnu::always_inline]] inline vf splat(float x) { return vf{} + x; }
 
@@ -47,7 +48,7 @@ template <class To, class From> [[gnu::always_inline]] inline To reinterpret_cas
     p = p * z + splat(0.5f);
     p = p * z + splat(1.0f);
     p = p * z + splat(1.0f);
-    vi e = (__builtin_convertvector(n, vi) + 127) << 23; // 2^n, n in [-126, 0]
+    vu e = reinterpret_cast_v<vu>(__builtin_convertvector(n, vi) + 127) << 23; // 2^n, n in [-126, 0]
     return p * reinterpret_cast_v<vf>(e);
 }
 
@@ -66,8 +67,8 @@ template <class To, class From> [[gnu::always_inline]] inline To reinterpret_cas
     p = p * r2 + splat(1.0f / 120.0f);
     p = p * r2 - splat(1.0f / 6.0f);
     vf s = r + r * r2 * p;
-    vi odd = __builtin_convertvector(q, vi) << 31; // sin(r + q pi) = (-1)^q sin r: q's low bit to the sign
-    return reinterpret_cast_v<vf>(reinterpret_cast_v<vi>(s) ^ odd);
+    vu odd = reinterpret_cast_v<vu>(__builtin_convertvector(q, vi)) << 31; // sin(r + q pi) = (-1)^q sin r
+    return reinterpret_cast_v<vf>(reinterpret_cast_v<vu>(s) ^ odd);
 }
 
 // Lane by lane: GCC turns it into one vector square root (vsqrtps) in each clone.

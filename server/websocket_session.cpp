@@ -117,6 +117,7 @@ void websocket_session::on_read(beast::error_code ec, std::size_t bytes) {
         else if (!quiet(ec))
             log_line("viewer " + std::to_string(viewer_id_) + " (" + peer_ + "): read failed: " + ec.message());
         leave(ec == websocket::error::closed ? "closed by the client" : ec.message());
+        dead_ = true; // a timer handler already queued must not re-arm it
         timer_.cancel();
         return;
     }
@@ -301,7 +302,7 @@ void websocket_session::send_error(const std::string& code, const std::string& m
 }
 
 void websocket_session::do_write() {
-    if (writing_ || closing_) return;
+    if (writing_ || closing_ || dead_) return;
     bool frame = false;
     if (!texts_.empty()) {
         in_flight_ = std::move(texts_.front());
@@ -330,6 +331,7 @@ void websocket_session::on_write(bool was_frame, beast::error_code ec, std::size
     in_flight_.reset();
     if (ec) {
         if (!quiet(ec)) log_line("viewer " + std::to_string(viewer_id_) + ": write failed: " + ec.message());
+        dead_ = true; // nothing more is written; the read fails too and ends the session
         return;
     }
     if (was_frame) {
@@ -372,7 +374,7 @@ void websocket_session::arm_timer() {
 }
 
 void websocket_session::on_timer(beast::error_code ec) {
-    if (ec || closing_) return;
+    if (ec || closing_ || dead_) return;
     auto now = std::chrono::steady_clock::now();
     // The watchdog's half on this strand: a frame or text waiting with no
     // write in flight (and no ack awaited) is one that nothing would send.

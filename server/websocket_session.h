@@ -63,6 +63,7 @@ class websocket_session : public session_base,
     std::uint64_t viewer_id_ = 0;
     std::shared_ptr<pond> pond_;
     bool joined_ = false, left_ = false, closing_ = false, writing_ = false;
+    bool dead_ = false; // a read or write failed: no more writes, no more timer
     viewer_prefs prefs_;
     std::chrono::steady_clock::time_point opened_;
 

@@ -170,10 +170,23 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
     if (src.sources.empty()) return h;
     const waves_desc& w = s.waves;
     std::atomic<long long> evaluated{0};
+    // Float32 holds a term to ~6e-8 of (K d + alpha f) |gain|, the size of the
+    // arguments it rounds; a source where that could pass ~3e-8 m, or whose
+    // phase K f outruns the sin reduction's exact range, is summed in double
+    // even on the float32 path (never with the default waves: there it is < 0.06).
+    auto needs_double = [&](const wave_source& sc) {
+        double f = sc.front;
+        return p == heightfield_precision::float64 || (w.wavenumber + w.alpha) * f * std::fabs(sc.gain) > 0.5 ||
+               w.wavenumber * f > 2e4;
+    };
+    std::vector<char> in_double(src.sources.size());
+    bool any_double = false;
+    for (std::size_t q = 0; q < src.sources.size(); ++q) any_double |= (in_double[q] = needs_double(src.sources[q]));
+    const bool any_float = p == heightfield_precision::float32;
     parallel_for(n, [&](int j0, int j1) {
         long long terms = 0;
-        std::vector<double> acc(p == heightfield_precision::float64 ? n : 0);
-        std::vector<float> accf(p == heightfield_precision::float32 ? n + 16 : 0);
+        std::vector<double> acc(any_double ? n : 0);
+        std::vector<float> accf(any_float ? n + 16 : 0);
         std::vector<detail::row_term> terms_of(src.sources.size());
         for (std::size_t q = 0; q < src.sources.size(); ++q) { // what depends on the source alone
             const wave_source& sc = src.sources[q];
@@ -197,7 +210,7 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
                 t.dyc2 = static_cast<float>(dyc * dyc);
                 for (int k = 0; k < r.count; ++k) {
                     terms += r.hi[k] - r.lo[k] + 1;
-                    if (p == heightfield_precision::float32) {
+                    if (!in_double[q]) {
                         detail::add_source_terms(accf.data(), r.lo[k], r.hi[k], t);
                         continue;
                     }
@@ -212,9 +225,8 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
                 }
             }
             float* row = h.row(j);
-            if (p == heightfield_precision::float32) std::copy(accf.begin(), accf.begin() + n, row);
-            else
-                for (int i = 0; i < n; ++i) row[i] = static_cast<float>(acc[i]);
+            for (int i = 0; i < n; ++i)
+                row[i] = static_cast<float>((any_float ? accf[i] : 0.0f) + (any_double ? acc[i] : 0.0));
         }
         evaluated += terms;
     });
@@ -225,13 +237,17 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
 double heightfield_terms(const scene& s, const wave_sources& src) {
     const int n = s.grid;
     const double delta = s.width / n;
-    double terms = 0;
-    for (int j = 0; j < n; ++j)
-        for (const wave_source& sc : src.sources) {
-            row_runs r = runs_of(sc, (j + 0.5) * delta, delta, n);
-            for (int k = 0; k < r.count; ++k) terms += r.hi[k] - r.lo[k] + 1;
-        }
-    return terms;
+    std::atomic<long long> terms{0};
+    parallel_for(n, [&](int j0, int j1) {
+        long long mine = 0;
+        for (int j = j0; j < j1; ++j)
+            for (const wave_source& sc : src.sources) {
+                row_runs r = runs_of(sc, (j + 0.5) * delta, delta, n);
+                for (int k = 0; k < r.count; ++k) mine += r.hi[k] - r.lo[k] + 1;
+            }
+        terms += mine;
+    });
+    return static_cast<double>(terms.load());
 }
 
 const char* heightfield_simd() { return detail::simd_path(); }

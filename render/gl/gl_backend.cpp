@@ -226,11 +226,11 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
                 res.h.upload_r32f(h.v.data());
             } else {
                 gl::run_heightfield(res, in);
-                // Counted on the host: the pass cannot count as it goes.
-                work = {static_cast<double>(src.reaching) * n * n, heightfield_terms(s, src)};
             }
             t.end();
             h_ready = true;
+            if (!rq.heightfield && !host_heightfield) // counted on the host, outside the pass's time
+                work = {static_cast<double>(src.reaching) * n * n, heightfield_terms(s, src)};
             if (!rq.heightfield)
                 f.stats["heightfield"] = {{"source_cells", work.source_cells},
                                           {"evaluated", work.evaluated},

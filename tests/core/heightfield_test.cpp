@@ -200,3 +200,24 @@ TEST_CASE("the gradient is numpy.gradient with edge order 1") {
     CHECK(gx == 0);
     CHECK(gy == 0);
 }
+
+TEST_CASE("float32 hands a source to the double sum where its rounding could pass 1e-7 m") {
+    // Strength 100 and K = 1000: float32's rounding of K d alone would be
+    // ~1e-6 m here; those sources are summed in double, the others in lanes.
+    scene s;
+    s.grid = 128;
+    s.time = 0.8;
+    s.waves.wavenumber = 1000;
+    s.impulses = {{0.3, 0.4, 0.1, 100.0}, {0.7, 0.6, 0.7, 1.0}}; // the second stays in lanes
+    wave_sources src = collect_wave_sources(s);
+    field a = compute_heightfield(s, src, heightfield_precision::float32);
+    field b = compute_heightfield(s, src, heightfield_precision::float64);
+    double worst = 0, top = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        worst = std::max(worst, std::fabs(double(a.v[k]) - b.v[k]));
+        top = std::max(top, std::fabs(double(b.v[k])));
+    }
+    INFO("worst " << worst << " m where |h| reaches " << top << " m");
+    CHECK(top > 0.01);
+    CHECK(worst <= 1e-7 + top * 1.2e-7); // the float32 field itself holds |h| to ~6e-8 of it
+}

@@ -22,6 +22,7 @@
 #include <poll.h>
 #include <regex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <sys/wait.h>
 #include <thread>
@@ -62,10 +63,17 @@ inline bool run_until(net::io_context& ioc, tcp::socket& sock, const bool& done,
     return false;
 }
 
+// What a probe throws where a test would fail: a deadline passed.
+struct timed_out : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 // Runs one asynchronous operation to completion within `s` seconds, or fails
-// the test naming `what`. Returns the operation's error code.
+// the test naming `what` (a probe, `probe` true, gets timed_out thrown
+// instead: its caller retries). Returns the operation's error code.
 template <class Start>
-beast::error_code within(net::io_context& ioc, tcp::socket& sock, double s, const std::string& what, Start start) {
+beast::error_code within(net::io_context& ioc, tcp::socket& sock, double s, const std::string& what, Start start,
+                         bool probe = false) {
     beast::error_code ec;
     bool done = false;
     start([&](beast::error_code e, auto&&...) {
@@ -73,27 +81,35 @@ beast::error_code within(net::io_context& ioc, tcp::socket& sock, double s, cons
         done = true;
     });
     auto t0 = steady::now();
-    if (!run_until(ioc, sock, done, after(s))) FAIL("waited " << since(t0) << " s for " << what << ": nothing came");
+    if (!run_until(ioc, sock, done, after(s))) {
+        std::ostringstream m;
+        m << "waited " << since(t0) << " s for " << what << ": nothing came";
+        if (probe) throw timed_out(m.str());
+        FAIL(m.str());
+    }
     return ec;
 }
 
 inline tcp::endpoint loopback(unsigned short port) { return {net::ip::make_address("127.0.0.1"), port}; }
 
-inline void connect(net::io_context& ioc, tcp::socket& sock, unsigned short port, double s = wait_s) {
-    auto ec = within(ioc, sock, s, "a TCP connection to 127.0.0.1:" + std::to_string(port),
-                     [&](auto h) { sock.async_connect(loopback(port), h); });
+inline void connect(net::io_context& ioc, tcp::socket& sock, unsigned short port, double s = wait_s,
+                    bool probe = false) {
+    auto ec = within(
+        ioc, sock, s, "a TCP connection to 127.0.0.1:" + std::to_string(port),
+        [&](auto h) { sock.async_connect(loopback(port), h); }, probe);
     if (ec) throw beast::system_error(ec);
 }
 
-// One HTTP request on a fresh connection; the whole exchange within `s` seconds.
+// One HTTP request on a fresh connection; the whole exchange within `s`
+// seconds, or the test fails (a probe throws timed_out instead).
 inline http::response<http::string_body> request(unsigned short port, http::verb verb, const std::string& target,
                                                  const std::string& body = "",
                                                  const std::vector<std::pair<std::string, std::string>>& headers = {},
-                                                 double s = http_wait_s) {
+                                                 double s = http_wait_s, bool probe = false) {
     net::io_context ioc;
     tcp::socket sock(ioc);
     auto until = after(s);
-    connect(ioc, sock, port, s);
+    connect(ioc, sock, port, s, probe);
     http::request<http::string_body> req{verb, target, 11};
     req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
     for (auto& [k, v] : headers) req.set(k, v);
@@ -105,12 +121,14 @@ inline http::response<http::string_body> request(unsigned short port, http::verb
     std::string what = std::string(http::to_string(verb)) + " " + target.substr(0, 80);
     auto left = [&] { return std::max(0.0, std::chrono::duration<double>(until - steady::now()).count()); };
     // A server that refuses a body answers before it is all sent: a write error is not the answer.
-    within(ioc, sock, left(), "the server to take the request " + what,
-           [&](auto h) { http::async_write(sock, req, h); });
+    within(
+        ioc, sock, left(), "the server to take the request " + what, [&](auto h) { http::async_write(sock, req, h); },
+        probe);
     beast::flat_buffer buf;
     http::response_parser<http::string_body> p;
     p.body_limit(256u << 20);
-    auto ec = within(ioc, sock, left(), "the response to " + what, [&](auto h) { http::async_read(sock, buf, p, h); });
+    auto ec = within(
+        ioc, sock, left(), "the response to " + what, [&](auto h) { http::async_read(sock, buf, p, h); }, probe);
     if (ec) throw beast::system_error(ec);
     sock.shutdown(tcp::socket::shutdown_both, ec);
     return p.release();
@@ -183,6 +201,9 @@ class server_process {
                 FAIL("the server exited (status " << status << ") after " << since(t0)
                                                   << " s, before its 'listening on' line");
             }
+            kill(pid_, SIGKILL); // the destructor does not run after a failed constructor
+            waitpid(pid_, &status, 0);
+            pid_ = -1;
             FAIL("waited " << since(t0) << " s for the server's 'listening on' line");
         }
         drain_ = std::thread([this] {
@@ -190,12 +211,16 @@ class server_process {
             while (read_line(l, steady::time_point::max())) {
             }
         });
-        for (int i = 0; i < 200; ++i) { // ready once the backend is up
+        std::string last = "no answer";
+        for (auto until = after(wait_s);;) { // ready once the backend is up
             try {
-                if (test_clients::request(port_, http::verb::get, "/readyz", "", {}, 2).result() == http::status::ok)
-                    break;
-            } catch (...) {
+                auto r = test_clients::request(port_, http::verb::get, "/readyz", "", {}, 2, true);
+                if (r.result() == http::status::ok) break;
+                last = r.body();
+            } catch (const std::exception& e) {
+                last = e.what();
             }
+            if (steady::now() > until) FAIL("waited " << wait_s << " s for /readyz to say ready; its last answer: " << last);
             std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }
     }
@@ -305,6 +330,7 @@ struct ws_client {
         std::string png;
     };
     // The next message before `until`, or nullopt. A closed connection throws.
+    // After a nullopt the stream may be mid-message: callers fail the test then.
     std::optional<msg> read_until(steady::time_point until) {
         beast::flat_buffer b;
         beast::error_code ec;

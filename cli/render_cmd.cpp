@@ -109,13 +109,9 @@ int render_command(const args& a) {
     if (std::string e = view_format_error(v, fmt); !e.empty()) throw usage_error("--" + e);
     view_size vs; // the scene view's size, WxH
     if (auto sz = opt("--size", ""); !sz.empty()) {
-        int w = 0, h = 0;
-        char x = 0, extra = 0;
-        if (std::sscanf(sz.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < min_view_side ||
-            h < min_view_side || w > max_view_side || h > max_view_side)
-            throw usage_error("--size: must be WxH, each in [" + std::to_string(min_view_side) + ", " +
-                              std::to_string(max_view_side) + "], got '" + sz + "'");
-        vs = {w, h};
+        auto parsed = parse_view_size(sz);
+        if (!parsed) throw usage_error(view_size_error("--size", sz));
+        vs = *parsed;
     }
 
     backend_choice bc = make_backend(sa.backend);

@@ -6,6 +6,7 @@
 
 #include "log.h"
 #include "metrics.h"
+#include "session_util.h"
 #include "websocket_session.h"
 
 #include <boost/asio/dispatch.hpp>
@@ -25,11 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t max_static_file = 64u << 20;
-
-bool quiet(const beast::error_code& ec) {
-    return ec == net::error::operation_aborted || ec == beast::error::timeout || ec == net::error::eof ||
-           ec == net::error::connection_reset || ec == net::error::broken_pipe || ec == http::error::end_of_stream;
-}
 
 std::string lower(std::string_view s) {
     std::string o(s);
@@ -62,13 +58,6 @@ const query_param* find_param(const std::vector<query_param>& q, std::string_vie
     for (auto& p : q)
         if (p.key == key) return &p;
     return nullptr;
-}
-
-bool token_ok(const std::string& want, std::string_view got) {
-    if (want.size() != got.size()) return false;
-    unsigned char d = 0;
-    for (std::size_t i = 0; i < want.size(); ++i) d |= static_cast<unsigned char>(want[i] ^ got[i]);
-    return d == 0;
 }
 
 std::string mime_type(const std::string& path) {
@@ -422,15 +411,11 @@ void http_session::route(request&& req) {
             return send_error(req, http::status::bad_request, "bad_request", e, "format");
         view_size vs;
         if (!size_s.empty()) {
-            int w = 0, h = 0;
-            char x = 0, extra = 0;
-            if (std::sscanf(size_s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < min_view_side ||
-                h < min_view_side || w > max_view_side || h > max_view_side)
+            auto parsed = parse_view_size(size_s);
+            if (!parsed)
                 return send_error(req, http::status::bad_request, "bad_request",
-                                  "size: must be WxH, each in [" + std::to_string(min_view_side) + ", " +
-                                      std::to_string(max_view_side) + "], got '" + clip_utf8(size_s, 40) + "'",
-                                  "size");
-            vs = {w, h};
+                                  view_size_error("size", clip_utf8(size_s, 40)), "size");
+            vs = *parsed;
         }
         return rest_render(req, std::move(scene_json), fmt, v, std::move(hf), vs);
     }

@@ -74,7 +74,7 @@ view_request parse_view_fields(const nlohmann::json& j, int max_fps) {
             bad(e.path(), e.reason());
         }
     }
-    if (j.contains("size")) r.size = int_in(j, "size", min_view_size, max_view_size);
+    if (j.contains("size")) r.size = int_in(j, "size", min_live_frame_side, max_live_frame_side);
     if (j.contains("fps")) r.fps = int_in(j, "fps", 1, max_fps);
     return r;
 }

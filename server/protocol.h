@@ -18,7 +18,9 @@
 namespace pond {
 
 inline constexpr int protocol_version = 1;
-inline constexpr int min_view_size = 64, max_view_size = 1024;
+// A live viewer's frame side in pixels (hello and view `size`); the scene
+// view's own WxH limits are min_view_side and max_view_side (core/view.h).
+inline constexpr int min_live_frame_side = 64, max_live_frame_side = 1024;
 
 // A user error: `code` is machine-readable (bad_request, rate_limited, ...),
 // `field` names the offending field ("x", "scene.water.scattering"), the

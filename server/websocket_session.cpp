@@ -5,6 +5,7 @@
 
 #include "log.h"
 #include "metrics.h"
+#include "session_util.h"
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
@@ -25,12 +26,6 @@ constexpr auto close_handshake_timeout = std::chrono::seconds(1); // waiting for
 constexpr std::size_t ack_window = 2;         // frames written and not yet acked, in ack mode
 constexpr auto hello_deadline = std::chrono::seconds(10);
 
-bool quiet(const beast::error_code& ec) {
-    return ec == net::error::operation_aborted || ec == websocket::error::closed ||
-           ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
-           ec == net::error::broken_pipe;
-}
-
 // Fault switch POND_FAULT_HELLO_DELAY_MS=N (docs/reliability.md): the
 // session stalls N ms right after writing its hello, so that a REST impulse
 // lands while the viewer already holds the hello. It widens the window in
@@ -49,13 +44,6 @@ void hello_fault_delay() {
 bool lose_write_kick() {
     static const bool on = std::getenv("POND_FAULT_LOSE_WRITE_KICK") != nullptr;
     return on;
-}
-
-bool token_ok(const std::string& want, const std::string& got) {
-    if (want.size() != got.size()) return false;
-    unsigned char d = 0;
-    for (std::size_t i = 0; i < want.size(); ++i) d |= static_cast<unsigned char>(want[i] ^ got[i]);
-    return d == 0;
 }
 
 } // namespace
@@ -229,7 +217,7 @@ void websocket_session::on_hello(const client_message& m) {
     hello["view"] = {{"view", std::string(to_string(prefs_.v))}, {"size", prefs_.size}, {"fps", prefs_.fps}};
     if (prefs_.camera) hello["view"]["camera"] = to_json(*prefs_.camera);
     hello["limits"] = {{"max_message_bytes", lim.ws_max_message}, {"impulses_per_second", lim.impulse_rate},
-                       {"max_fps", lim.max_fps}, {"size", {min_view_size, max_view_size}},
+                       {"max_fps", lim.max_fps}, {"size", {min_live_frame_side, max_live_frame_side}},
                        {"live_max_grid", lim.live_max_grid}, {"max_pond_impulses", lim.max_pond_impulses},
                        {"error_burst", lim.error_burst}, {"error_window_s", lim.error_window_s}};
     send_text(hello.dump());

@@ -7,8 +7,23 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace pond {
+
+std::optional<view_size> parse_view_size(const std::string& text) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < min_view_side ||
+        h < min_view_side || w > max_view_side || h > max_view_side)
+        return std::nullopt;
+    return view_size{w, h};
+}
+
+std::string view_size_error(const std::string& field, const std::string& got) {
+    return field + ": must be WxH, each in [" + std::to_string(min_view_side) + ", " + std::to_string(max_view_side) +
+           "], got '" + got + "'";
+}
 
 namespace {
 

@@ -20,6 +20,8 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace pond {
@@ -28,6 +30,10 @@ struct view_size {
     int width = 512, height = 384;
 };
 inline constexpr int min_view_side = 16, max_view_side = 2048;
+// "WxH" with each side in [min_view_side, max_view_side]; nullopt otherwise
+// (the caller names its field in the message: view_size_error).
+std::optional<view_size> parse_view_size(const std::string& text);
+std::string view_size_error(const std::string& field, const std::string& got);
 
 struct rgb8_image {
     int width = 0, height = 0;

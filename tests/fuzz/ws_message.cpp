@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         break;
     case pond::client_type::hello:
     case pond::client_type::view:
-        if (m.view.size) FUZZ_CHECK(*m.view.size >= pond::min_view_size && *m.view.size <= pond::max_view_size);
+        if (m.view.size) FUZZ_CHECK(*m.view.size >= pond::min_live_frame_side && *m.view.size <= pond::max_live_frame_side);
         if (m.view.fps) FUZZ_CHECK(*m.view.fps >= 1 && *m.view.fps <= max_fps);
         break;
     case pond::client_type::scene: {

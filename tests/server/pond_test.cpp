@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 using namespace std::chrono_literals;
@@ -34,16 +35,24 @@ class recording_viewer : public pond::viewer_sink {
     std::vector<std::pair<pond::shared_msg, std::uint64_t>> frames;
 };
 
+// A pond "t" with one recording viewer (id 1), the real CPU backend, and the
+// render thread's next-wake time that step() lowers.
+struct one_viewer_pond {
+    pond::server_limits lim;
+    pond::pond p{"t", lim, [] {}};
+    std::shared_ptr<recording_viewer> viewer = std::make_shared<recording_viewer>();
+    std::unique_ptr<pond::backend> b = pond::make_cpu_backend();
+    pond::steady_clock::time_point wake = pond::steady_clock::now() + 1s;
+    one_viewer_pond() { p.join(1, viewer, pond::viewer_prefs{}); }
+    auto parts() { return std::tie(p, viewer, b, wake); }
+};
+
 } // namespace
 
 TEST_CASE("an impulse that starts after the frame being rendered is rendered once it has begun",
           "[pond]") {
-    pond::server_limits lim;
-    pond::pond p("t", lim, [] {});
-    auto viewer = std::make_shared<recording_viewer>();
-    p.join(1, viewer, pond::viewer_prefs{});
-    auto b = pond::make_cpu_backend();
-    auto wake = pond::steady_clock::now() + 1s;
+    one_viewer_pond t;
+    auto [p, viewer, b, wake] = t.parts(); // references into t
 
     // The calm pond's first frame; a flat pond with nothing in it is then still.
     REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
@@ -75,12 +84,8 @@ TEST_CASE("an impulse that starts after the frame being rendered is rendered onc
 
 TEST_CASE("a pebble leaves the pond when its bound says, long before 10.6 s, and the pond is then still",
           "[pond]") {
-    pond::server_limits lim;
-    pond::pond p("t", lim, [] {});
-    auto viewer = std::make_shared<recording_viewer>();
-    p.join(1, viewer, pond::viewer_prefs{});
-    auto b = pond::make_cpu_backend();
-    auto wake = pond::steady_clock::now() + 1s;
+    one_viewer_pond t;
+    auto [p, viewer, b, wake] = t.parts(); // references into t
 
     // When the renderer's rule (MODEL.md section 2) kills a pebble at the centre.
     pond::scene s = pond::parse_scene(nlohmann::json::object());

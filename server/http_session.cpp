@@ -33,33 +33,6 @@ std::string lower(std::string_view s) {
     return o;
 }
 
-struct query_param {
-    std::string key, value;
-};
-
-// False on a malformed escape, or a key or value that is not UTF-8 once decoded.
-bool parse_query(std::string_view q, std::vector<query_param>& out) {
-    while (!q.empty()) {
-        auto amp = q.find('&');
-        std::string_view item = q.substr(0, amp);
-        q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
-        if (item.empty()) continue;
-        auto eq = item.find('=');
-        query_param p;
-        if (!percent_decode(item.substr(0, eq), p.key, true)) return false;
-        if (eq != std::string_view::npos && !percent_decode(item.substr(eq + 1), p.value, true)) return false;
-        if (!valid_utf8(p.key) || !valid_utf8(p.value)) return false;
-        out.push_back(std::move(p));
-    }
-    return true;
-}
-
-const query_param* find_param(const std::vector<query_param>& q, std::string_view key) {
-    for (auto& p : q)
-        if (p.key == key) return &p;
-    return nullptr;
-}
-
 std::string mime_type(const std::string& path) {
     auto dot = path.rfind('.');
     std::string ext = dot == std::string::npos ? "" : lower(path.substr(dot + 1));
@@ -563,17 +536,8 @@ void http_session::serve_static(const request& req, const std::string& raw_path)
     if (state_->web_dir.empty())
         return send_error(req, http::status::not_found, "not_found", "path: no web client is configured (--web DIR)", "path");
     std::string path;
-    if (!percent_decode(raw_path, path, false) || path.empty() || path[0] != '/' ||
-        path.find('\0') != std::string::npos || path.find('\\') != std::string::npos)
-        return send_error(req, http::status::bad_request, "bad_request", "path: not a valid file path", "path");
-    for (std::size_t i = 0; i < path.size();) {
-        auto j = path.find('/', i);
-        std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
-        if (seg == ".." || (!seg.empty() && seg[0] == '.' && seg != "."))
-            return send_error(req, http::status::bad_request, "bad_request", "path: '..' and hidden files are not served", "path");
-        if (j == std::string::npos) break;
-        i = j + 1;
-    }
+    if (std::string e = static_path_error(raw_path, path); !e.empty())
+        return send_error(req, http::status::bad_request, "bad_request", e, "path");
     if (path.back() == '/') path += "index.html";
     std::error_code ec;
     fs::path full = fs::weakly_canonical(fs::path(state_->web_dir) / path.substr(1), ec);

@@ -343,4 +343,40 @@ bool percent_decode(std::string_view in, std::string& out, bool plus_is_space) {
     return true;
 }
 
+bool parse_query(std::string_view q, std::vector<query_param>& out) {
+    while (!q.empty()) {
+        auto amp = q.find('&');
+        std::string_view item = q.substr(0, amp);
+        q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
+        if (item.empty()) continue;
+        auto eq = item.find('=');
+        query_param p;
+        if (!percent_decode(item.substr(0, eq), p.key, true)) return false;
+        if (eq != std::string_view::npos && !percent_decode(item.substr(eq + 1), p.value, true)) return false;
+        if (!valid_utf8(p.key) || !valid_utf8(p.value)) return false;
+        out.push_back(std::move(p));
+    }
+    return true;
+}
+
+const query_param* find_param(const std::vector<query_param>& q, std::string_view key) {
+    for (auto& p : q)
+        if (p.key == key) return &p;
+    return nullptr;
+}
+
+std::string static_path_error(const std::string& raw_path, std::string& path) {
+    if (!percent_decode(raw_path, path, false) || path.empty() || path[0] != '/' ||
+        path.find('\0') != std::string::npos || path.find('\\') != std::string::npos)
+        return "path: not a valid file path";
+    for (std::size_t i = 0; i < path.size();) {
+        auto j = path.find('/', i);
+        std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
+        if (seg == ".." || (!seg.empty() && seg[0] == '.' && seg != ".")) return "path: '..' and hidden files are not served";
+        if (j == std::string::npos) break;
+        i = j + 1;
+    }
+    return "";
+}
+
 } // namespace pond

@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pond {
 
@@ -107,5 +108,18 @@ field parse_heightfield(const nlohmann::json& j, int max_grid);
 
 // Percent-decodes a URL path or query component; false on a malformed escape.
 bool percent_decode(std::string_view in, std::string& out, bool plus_is_space);
+
+// A URL's query: key=value pairs, percent-decoded ('+' is a space). False on
+// a malformed escape, or a key or value that is not UTF-8 once decoded.
+struct query_param {
+    std::string key, value;
+};
+bool parse_query(std::string_view q, std::vector<query_param>& out);
+const query_param* find_param(const std::vector<query_param>& q, std::string_view key);
+
+// A static file's URL path, decoded into `path`; "" when it may be looked up
+// under the web root, else why not ("path: ..."): a bad escape, no leading
+// '/', a NUL or a backslash, a ".." or a hidden segment.
+std::string static_path_error(const std::string& raw_path, std::string& path);
 
 } // namespace pond

@@ -9,10 +9,9 @@
 //   - /api/v1/ponds/NAME[/impulses]: the name's percent_decode, a POST body
 //     through parse_impulse_fields;
 //   - anything else: the static file path guard (no "..", no hidden files).
-// http_session::handle is a member that answers on its socket, and
-// parse_query / the static path guard live in an anonymous namespace of
-// http_session.cpp, so those two are COPIES below (kept line for line; see
-// docs/reliability.md for the refactor that would let this call the router).
+// http_session::handle is a member that answers on its socket; the query
+// parser and the static path guard are the server's own (protocol.h), the
+// router's checks around them are restated below.
 // Every refusal is serialised with rest_error_json, as send_error does.
 // Invariants: only the exceptions the server catches are thrown; a static
 // path that passes the guard stays inside the web root unless it starts
@@ -35,42 +34,12 @@ namespace http = boost::beast::http;
 
 namespace {
 
-// --- copied from server/http_session.cpp (anonymous namespace) -------------
-struct query_param {
-    std::string key, value;
-};
+using pond::parse_query; // the server's own query parser and static path guard (protocol.h)
+using pond::query_param;
 
-bool parse_query(std::string_view q, std::vector<query_param>& out) {
-    while (!q.empty()) {
-        auto amp = q.find('&');
-        std::string_view item = q.substr(0, amp);
-        q = amp == std::string_view::npos ? std::string_view{} : q.substr(amp + 1);
-        if (item.empty()) continue;
-        auto eq = item.find('=');
-        query_param p;
-        if (!pond::percent_decode(item.substr(0, eq), p.key, true)) return false;
-        if (eq != std::string_view::npos && !pond::percent_decode(item.substr(eq + 1), p.value, true)) return false;
-        if (!pond::valid_utf8(p.key) || !pond::valid_utf8(p.value)) return false;
-        out.push_back(std::move(p));
-    }
-    return true;
-}
-
-// serve_static's guard: true when the decoded path may be looked up.
 bool static_path_ok(const std::string& raw_path, std::string& path) {
-    if (!pond::percent_decode(raw_path, path, false) || path.empty() || path[0] != '/' ||
-        path.find('\0') != std::string::npos || path.find('\\') != std::string::npos)
-        return false;
-    for (std::size_t i = 0; i < path.size();) {
-        auto j = path.find('/', i);
-        std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
-        if (seg == ".." || (!seg.empty() && seg[0] == '.' && seg != ".")) return false;
-        if (j == std::string::npos) break;
-        i = j + 1;
-    }
-    return true;
+    return pond::static_path_error(raw_path, path).empty();
 }
-// ---------------------------------------------------------------------------
 
 std::string percent_encode(std::string_view s) {
     static const char* hex = "0123456789ABCDEF";

@@ -14,7 +14,7 @@ target_link_libraries(pond_core PUBLIC nlohmann_json::nlohmann_json Threads::Thr
 # which GCC runs in full only at -O3. No math errno: nothing reads it.
 target_compile_options(pond_core PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3> -fno-math-errno)
 
-add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp io/encode.cpp)
+add_library(pond_io STATIC io/png.cpp io/npy.cpp io/tonemap.cpp io/encode.cpp io/resize.cpp)
 target_include_directories(pond_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_io PUBLIC pond_core PNG::PNG)
 

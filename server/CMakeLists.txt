@@ -5,7 +5,7 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_library(pond_server STATIC
-  config.cpp protocol.cpp metrics.cpp pond.cpp renderer.cpp
+  config.cpp protocol.cpp metrics.cpp pond.cpp frame_encoder.cpp renderer.cpp
   listener.cpp http_session.cpp websocket_session.cpp server.cpp)
 target_include_directories(pond_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_server PUBLIC pond_render Boost::headers Threads::Threads)

@@ -2,7 +2,7 @@
 // thread and the registry of ponds (see pond.h).
 #include "pond.h"
 
-#include "scene_view.h"
+#include "frame_encoder.h"
 
 #include "core/heightfield.h"
 #include "log.h"
@@ -15,10 +15,6 @@ namespace pond {
 namespace {
 
 using seconds_d = std::chrono::duration<double>;
-
-double ms_since(steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(steady_clock::now() - t0).count();
-}
 
 scene calm_scene() {
     scene s = parse_scene(nlohmann::json::object());
@@ -36,28 +32,6 @@ void check_pond_name(const std::string& name) {
     if (!ok)
         throw proto_error("bad_request", "pond",
                           "pond: must be 1 to 64 of A-Z a-z 0-9 _ - ., got '" + clip_utf8(name, 80) + "'");
-}
-
-std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size) {
-    std::vector<std::uint8_t> out(static_cast<std::size_t>(size) * size * 3);
-    double scale = static_cast<double>(n) / size;
-    for (int y = 0; y < size; ++y) {
-        double sy = std::clamp((y + 0.5) * scale - 0.5, 0.0, n - 1.0);
-        int y0 = static_cast<int>(sy), y1 = std::min(y0 + 1, n - 1);
-        double fy = sy - y0;
-        for (int x = 0; x < size; ++x) {
-            double sx = std::clamp((x + 0.5) * scale - 0.5, 0.0, n - 1.0);
-            int x0 = static_cast<int>(sx), x1 = std::min(x0 + 1, n - 1);
-            double fx = sx - x0;
-            for (int c = 0; c < 3; ++c) {
-                auto px = [&](int i, int j) { return rgb[(static_cast<std::size_t>(j) * n + i) * 3 + c]; };
-                double v = (px(x0, y0) * (1 - fx) + px(x1, y0) * fx) * (1 - fy) +
-                           (px(x0, y1) * (1 - fx) + px(x1, y1) * fx) * fy;
-                out[(static_cast<std::size_t>(y) * size + x) * 3 + c] = static_cast<std::uint8_t>(std::lround(v));
-            }
-        }
-    }
-    return out;
 }
 
 pond::pond(std::string name, const server_limits& lim, std::function<void()> wake)
@@ -244,55 +218,6 @@ nlohmann::json pond::summary(bool with_scene) const {
     return j;
 }
 
-shared_msg pond::encode(backend& b, const frame& f, view v, int size, const camera_desc& cam,
-                        const nlohmann::json& meta) {
-    auto t0 = steady_clock::now();
-    const std::string backend = b.name();
-    if (v == view::scene) {
-        // The 3D view: the GL pass on the frame still on the GPU, or the CPU tracer.
-        view_size vs;
-        if (size) vs = {size, std::max(min_view_side, size * 3 / 4)};
-        rgb8_image img = render_scene_view(b, f, last_scene_, cam, vs);
-        nlohmann::json m = meta;
-        m["width"] = img.width;
-        m["height"] = img.height;
-        m["format"] = "png";
-        m["view"] = "scene";
-        m["backend"] = backend;
-        m["camera"] = to_json(cam);
-        auto out = std::make_shared<const std::string>(pack_frame(m, encode_image(img, format::png)));
-        server_metrics().frame_encoded(ms_since(t0));
-        return out;
-    }
-    if (v == view::height && f.h.empty()) v = view::caustics;
-    const field& src = v == view::height ? f.h : f.e;
-    std::string png;
-    if (size == src.n) {
-        png = encode_view(f, v, format::png); // the CLI's and REST's encoder
-    } else {
-        std::vector<std::uint8_t> rgb;
-        if (v == view::caustics) {
-            rgb = tonemap_caustics(src, f.e_flat, display_desc{});
-        } else {
-            float peak = 0; // the scale encode_view uses: +-max|h|
-            for (float x : src.v)
-                if (std::isfinite(x)) peak = std::max(peak, std::fabs(x));
-            rgb = tonemap_height(src, std::max(static_cast<double>(peak), 1e-9));
-        }
-        rgb = resize_rgb8(rgb, src.n, size);
-        png = encode_png_rgb8(size, size, rgb.data());
-    }
-    nlohmann::json m = meta;
-    m["width"] = size;
-    m["height"] = size;
-    m["format"] = "png";
-    m["view"] = std::string(to_string(v));
-    m["backend"] = backend;
-    auto out = std::make_shared<const std::string>(pack_frame(m, png));
-    server_metrics().frame_encoded(ms_since(t0));
-    return out;
-}
-
 pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
     // Sessions locked while mu_ is held are dropped only after it is released
     // (declared before lk): a session's destructor leaves the pond.
@@ -421,8 +346,8 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
         auto& msg = cache_[key];
         if (!msg) {
             try {
-                msg = encode(b, *last_frame_, static_cast<view>(std::get<0>(key)), std::get<1>(key), group.first,
-                             last_meta_);
+                msg = encode_frame(b, *last_frame_, last_scene_, static_cast<view>(std::get<0>(key)),
+                                   std::get<1>(key), group.first, last_meta_);
             } catch (const std::exception& e) {
                 log_line("error: pond " + name_ + ": encode failed: " + e.what());
                 server_metrics().error("encode_failed");

@@ -109,8 +109,6 @@ class pond {
     // last reference to a session runs its destructor, which leaves the pond).
     std::vector<std::shared_ptr<viewer_sink>> broadcast_locked(const shared_msg& msg);
     void prune_locked(double t);
-    shared_msg encode(backend& b, const frame& f, view v, int size, const camera_desc& cam,
-                      const nlohmann::json& meta);
 
     const std::string name_;
     const server_limits lim_;
@@ -165,7 +163,5 @@ class pond_registry {
 // "default", or 1..64 of [A-Za-z0-9_.-]; throws proto_error (field "pond").
 void check_pond_name(const std::string& name);
 
-// Bilinear resize of an RGB8 image, n x n -> size x size.
-std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size);
 
 } // namespace pond

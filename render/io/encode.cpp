@@ -63,6 +63,13 @@ std::string encode_image(const rgb8_image& img, format fmt) {
     return encode_png_rgb8(img.width, img.height, img.rgb.data());
 }
 
+double height_scale(const field& h) {
+    float peak = 0;
+    for (float x : h.v)
+        if (std::isfinite(x)) peak = std::max(peak, std::fabs(x));
+    return std::max(static_cast<double>(peak), 1e-9);
+}
+
 std::string encode_view(const frame& f, view v, format fmt, const display_desc& d) {
     if (v == view::scene)
         throw io_error("view scene: needs a scene and a camera; use render_scene_view() and encode_image()");
@@ -73,10 +80,7 @@ std::string encode_view(const frame& f, view v, format fmt, const display_desc& 
         if (fmt == format::png) return encode_png_rgb8(n, n, tonemap_caustics(src, f.e_flat, d).data());
         return encode_png_grey16(n, n, grey16_from(src, f.e_flat).data());
     }
-    float peak = 0;
-    for (float x : src.v)
-        if (std::isfinite(x)) peak = std::max(peak, std::fabs(x));
-    double scale = std::max(static_cast<double>(peak), 1e-9);
+    double scale = height_scale(src);
     if (fmt == format::png) return encode_png_rgb8(n, n, tonemap_height(src, scale).data());
     std::vector<std::uint16_t> g(src.size());
     for (std::size_t k = 0; k < g.size(); ++k)

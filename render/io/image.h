@@ -34,6 +34,12 @@ std::vector<std::uint8_t> tonemap_height(const field& h, double scale);
 // round(v * 16384), clamped to [0, 65535].
 std::vector<std::uint16_t> grey16_from(const field& e, double e_flat);
 
+// The height view's scale: max |h| over the finite samples (at least 1e-9 m),
+// mapped to the ramp's ends by tonemap_height and to png16's ends.
+double height_scale(const field& h);
+// Bilinear resize of an n x n RGB8 image to size x size (pixel centres aligned).
+std::vector<std::uint8_t> resize_rgb8(const std::vector<std::uint8_t>& rgb, int n, int size);
+
 std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb);
 std::string encode_png_grey16(int width, int height, const std::uint16_t* grey);
 struct png_image {

@@ -95,10 +95,9 @@ wave_sources collect_wave_sources(const scene& s) {
         out.skipped_images += skipped;
         out.reaching += reaching;
         out.left_out += left_out;
-        for (std::size_t q = first; q < out.sources.size(); ++q) {
-            out.height_bound += std::fabs(gain);
-            out.slope_bound += std::fabs(gain) * (w.alpha + w.wavenumber);
-        }
+        double kept = static_cast<double>(out.sources.size() - first);
+        out.height_bound += kept * std::fabs(gain);
+        out.slope_bound += kept * std::fabs(gain) * (w.alpha + w.wavenumber);
     }
     return out;
 }
@@ -179,24 +178,25 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
         return p == heightfield_precision::float64 || (w.wavenumber + w.alpha) * f * std::fabs(sc.gain) > 0.5 ||
                w.wavenumber * f > 2e4;
     };
+    // What depends on the source alone, once for all rows.
     std::vector<char> in_double(src.sources.size());
+    std::vector<detail::row_term> terms_of(src.sources.size());
     bool any_double = false;
-    for (std::size_t q = 0; q < src.sources.size(); ++q) any_double |= (in_double[q] = needs_double(src.sources[q]));
+    for (std::size_t q = 0; q < src.sources.size(); ++q) {
+        const wave_source& sc = src.sources[q];
+        any_double |= (in_double[q] = needs_double(sc));
+        double sxc = sc.x / delta - 0.5;
+        double sxi = std::floor(sxc);
+        terms_of[q] = {static_cast<int>(sxi), static_cast<float>(sxc - sxi), 0,
+                       static_cast<float>(w.alpha * delta), static_cast<float>(-w.alpha * sc.front),
+                       static_cast<float>(w.wavenumber * delta), static_cast<float>(-sc.phase),
+                       static_cast<float>(sc.gain)};
+    }
     const bool any_float = p == heightfield_precision::float32;
     parallel_for(n, [&](int j0, int j1) {
         long long terms = 0;
         std::vector<double> acc(any_double ? n : 0);
         std::vector<float> accf(any_float ? n + 16 : 0);
-        std::vector<detail::row_term> terms_of(src.sources.size());
-        for (std::size_t q = 0; q < src.sources.size(); ++q) { // what depends on the source alone
-            const wave_source& sc = src.sources[q];
-            double sxc = sc.x / delta - 0.5;
-            double sxi = std::floor(sxc);
-            terms_of[q] = {static_cast<int>(sxi), static_cast<float>(sxc - sxi), 0,
-                           static_cast<float>(w.alpha * delta), static_cast<float>(-w.alpha * sc.front),
-                           static_cast<float>(w.wavenumber * delta), static_cast<float>(-sc.phase),
-                           static_cast<float>(sc.gain)};
-        }
         for (int j = j0; j < j1; ++j) {
             double y = (j + 0.5) * delta;
             std::fill(acc.begin(), acc.end(), 0.0);

@@ -353,27 +353,28 @@ struct ws_client {
         return std::move(*m);
     }
     json text(const std::string& type, double s = wait_s) {
-        auto t0 = steady::now();
-        auto until = after(s);
-        for (;;) {
-            auto m = read_until(until);
-            if (!m) FAIL("waited " << since(t0) << " s for a text message of type '" << type << "'; got " << seen());
-            note(*m);
-            if (!m->frame && m->j["type"] == type) return m->j;
-        }
+        return wait_for([&](const msg& m) { return !m.frame && m.j["type"] == type; },
+                        "a text message of type '" + type + "'", s)
+            .j;
     }
     template <class Pred> msg frame(Pred p, double s = wait_s, const std::string& what = "a frame") {
+        return wait_for([&](const msg& m) { return m.frame && p(m.j); }, what, s);
+    }
+
+  private:
+    // The first message `accept` takes within `s` seconds, or the test fails
+    // naming `what` and what came instead.
+    template <class Accept> msg wait_for(Accept accept, const std::string& what, double s) {
         auto t0 = steady::now();
         auto until = after(s);
         for (;;) {
             auto m = read_until(until);
             if (!m) FAIL("waited " << since(t0) << " s for " << what << "; got " << seen());
             note(*m);
-            if (m->frame && p(m->j)) return std::move(*m);
+            if (accept(*m)) return std::move(*m);
         }
     }
 
-  private:
     // What came while text() or frame() waited, for their failure message.
     void note(const msg& m) {
         if (m.frame) ++frames_seen_;

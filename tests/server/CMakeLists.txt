@@ -48,6 +48,15 @@ if(POND_SYSTEM_PYTHON)
                      --server $<TARGET_FILE:pond-server> ${t})
     set_tests_properties(server.fault.${t} PROPERTIES TIMEOUT 120 LABELS "server;fault")
   endforeach()
+  # The REST API's answers, byte for byte, against a recording (rest_golden.json).
+  set(golden_args "")
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize")
+    set(golden_args --sanitized)
+  endif()
+  add_test(NAME server.rest_golden
+           COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/rest_golden.py
+                   --server $<TARGET_FILE:pond-server> ${golden_args})
+  set_tests_properties(server.rest_golden PROPERTIES TIMEOUT 120 LABELS server)
   # Soak and load, bounded for CI: a 10 s baseline and a 100 s load phase (RSS
   # compared from 50 s on), about 140 s in all.
   add_test(NAME server.soak

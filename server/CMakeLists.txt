@@ -5,8 +5,10 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_library(pond_server STATIC
-  config.cpp protocol.cpp metrics.cpp pond.cpp frame_encoder.cpp renderer.cpp
-  listener.cpp http_session.cpp websocket_session.cpp server.cpp)
+  config.cpp protocol.cpp metrics.cpp pond.cpp pond_registry.cpp frame_encoder.cpp renderer.cpp
+  listener.cpp http_session.cpp websocket_session.cpp server.cpp
+  handlers/router.cpp handlers/access.cpp handlers/responses.cpp handlers/render_args.cpp
+  handlers/render_api.cpp handlers/ponds_api.cpp handlers/static_files.cpp)
 target_include_directories(pond_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pond_server PUBLIC pond_render Boost::headers Threads::Threads)
 target_compile_definitions(pond_server PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)

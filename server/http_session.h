@@ -1,9 +1,12 @@
-// http_session.h: one HTTP connection: the REST API (/api/v1/...), health
-// and metrics, the static web client, and the upgrade of /ws to a
-// websocket_session on the same port. It reads one request at a time; a
-// render request is queued on the render thread and answered when done.
+// http_session.h: one HTTP connection, as transport only: it reads one
+// request at a time (with the body and header limits and a timeout), hands
+// it to handle_request (handlers/handlers.h: the REST API, health, metrics,
+// static files), writes the answer when it comes (a render's comes later,
+// from the render thread, through the responder), and upgrades /ws to a
+// websocket_session on the same port.
 #pragma once
 
+#include "handlers/handlers.h"
 #include "server_state.h"
 
 #include <boost/beast/core.hpp>
@@ -35,18 +38,14 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     void on_read(beast::error_code ec, std::size_t bytes);
     void handle(request&& req); // route() with a catch-all: 500, the server keeps serving
     void route(request&& req);
-    void upgrade(request&& req);
+    void upgrade(request&& req, const upgrade_grant& g);
     void send(response&& res);
     void on_write(bool close, beast::error_code ec, std::size_t bytes);
     void do_close();
     void on_drain(beast::error_code ec, std::size_t bytes);
 
-    void rest_render(const request& req, nlohmann::json scene_json, format fmt, view v,
-                     std::optional<field> heightfield, view_size vs = {});
     void send_error(const request& req, beast::http::status st, const std::string& code,
                     const std::string& message, const std::string& field);
-    void send_json(const request& req, beast::http::status st, const nlohmann::json& j);
-    void serve_static(const request& req, const std::string& path);
 
     beast::tcp_stream stream_;
     beast::flat_buffer buffer_;
@@ -58,6 +57,7 @@ class http_session : public session_base, public std::enable_shared_from_this<ht
     bool busy_ = false;      // a request is being answered
     bool stopping_ = false;  // close after the current response
     bool linger_ = false;    // a refused body: read and drop what the client still sends
+    bool head_ = false;      // the request being answered is a HEAD
     std::string drain_;
 };
 

@@ -1,5 +1,5 @@
-// pond.cpp: the shared simulation of one pond, its render step on the render
-// thread and the registry of ponds (see pond.h).
+// pond.cpp: the shared simulation of one pond and its render step on the
+// render thread (see pond.h).
 #include "pond.h"
 
 #include "frame_encoder.h"
@@ -25,24 +25,15 @@ scene calm_scene() {
 
 } // namespace
 
-void check_pond_name(const std::string& name) {
-    bool ok = !name.empty() && name.size() <= 64;
-    for (char c : name)
-        ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
-    if (!ok)
-        throw proto_error("bad_request", "pond",
-                          "pond: must be 1 to 64 of A-Z a-z 0-9 _ - ., got '" + clip_utf8(name, 80) + "'");
-}
-
-pond::pond(std::string name, const server_limits& lim, std::function<void()> wake)
+live_pond::live_pond(std::string name, const server_limits& lim, std::function<void()> wake)
     : name_(std::move(name)), lim_(lim), wake_(std::move(wake)), scene_(calm_scene()),
       epoch_(steady_clock::now()), empty_since_(steady_clock::now()) {}
 
-double pond::pond_time_locked(steady_clock::time_point now) const {
+double live_pond::pond_time_locked(steady_clock::time_point now) const {
     return time0_ + seconds_d(now - epoch_).count();
 }
 
-void pond::prune_locked(double t) {
+void live_pond::prune_locked(double t) {
     // The renderer's rule (MODEL.md section 2): an impulse leaves the pond once
     // every one of its sources is under 1e-7 m over all of it, about 5 s after
     // a pebble with the default waves; then, with nothing else, the pond is still.
@@ -58,7 +49,7 @@ void pond::prune_locked(double t) {
     ids_.resize(k);
 }
 
-nlohmann::json pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p) {
+nlohmann::json live_pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink, const viewer_prefs& p) {
     nlohmann::json hello;
     {
         std::lock_guard lk(mu_);
@@ -76,7 +67,7 @@ nlohmann::json pond::join(std::uint64_t viewer, std::weak_ptr<viewer_sink> sink,
     return hello;
 }
 
-void pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
+void live_pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
     {
         std::lock_guard lk(mu_);
         auto it = viewers_.find(viewer);
@@ -90,23 +81,23 @@ void pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
     wake_();
 }
 
-void pond::leave(std::uint64_t viewer) {
+void live_pond::leave(std::uint64_t viewer) {
     std::lock_guard lk(mu_);
     viewers_.erase(viewer);
     if (viewers_.empty()) empty_since_ = steady_clock::now();
 }
 
-int pond::viewer_count() const {
+int live_pond::viewer_count() const {
     std::lock_guard lk(mu_);
     return static_cast<int>(viewers_.size());
 }
 
-std::optional<steady_clock::time_point> pond::empty_since() const {
+std::optional<steady_clock::time_point> live_pond::empty_since() const {
     std::lock_guard lk(mu_);
     return empty_since_;
 }
 
-std::vector<std::shared_ptr<viewer_sink>> pond::broadcast_locked(const shared_msg& msg) {
+std::vector<std::shared_ptr<viewer_sink>> live_pond::broadcast_locked(const shared_msg& msg) {
     // deliver_text only posts to the viewer's strand: it never blocks and
     // never calls back into the pond, so it may run under mu_.
     std::vector<std::shared_ptr<viewer_sink>> reached;
@@ -118,7 +109,7 @@ std::vector<std::shared_ptr<viewer_sink>> pond::broadcast_locked(const shared_ms
     return reached;
 }
 
-nlohmann::json pond::add_impulse(const impulse_request& r, std::uint64_t viewer) {
+nlohmann::json live_pond::add_impulse(const impulse_request& r, std::uint64_t viewer) {
     nlohmann::json msg;
     std::vector<std::shared_ptr<viewer_sink>> reached; // dropped after the lock
     {
@@ -153,7 +144,7 @@ nlohmann::json pond::add_impulse(const impulse_request& r, std::uint64_t viewer)
     return msg;
 }
 
-nlohmann::json pond::apply_patch(const nlohmann::json& patch, std::uint64_t viewer) {
+nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t viewer) {
     nlohmann::json msg;
     std::vector<std::shared_ptr<viewer_sink>> reached; // dropped after the lock
     {
@@ -198,7 +189,7 @@ nlohmann::json pond::apply_patch(const nlohmann::json& patch, std::uint64_t view
     return msg;
 }
 
-nlohmann::json pond::summary(bool with_scene) const {
+nlohmann::json live_pond::summary(bool with_scene) const {
     std::lock_guard lk(mu_);
     auto now = steady_clock::now();
     nlohmann::json ids = nlohmann::json::array();
@@ -218,7 +209,7 @@ nlohmann::json pond::summary(bool with_scene) const {
     return j;
 }
 
-pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
+live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
     // Sessions locked while mu_ is held are dropped only after it is released
     // (declared before lk): a session's destructor leaves the pond.
     std::vector<std::shared_ptr<viewer_sink>> held;
@@ -360,7 +351,7 @@ pond::step_result pond::step(backend& b, steady_clock::time_point now, steady_cl
     return rendered ? step_result::rendered : step_result::idle;
 }
 
-void pond::watch_locked(steady_clock::time_point now, steady_clock::time_point& next_wake,
+void live_pond::watch_locked(steady_clock::time_point now, steady_clock::time_point& next_wake,
                         std::vector<std::shared_ptr<viewer_sink>>& held) {
     // Owed a frame: a newer one exists, or a change waits to be rendered, or
     // the water moves (frames are due at the viewer's fps).
@@ -390,46 +381,6 @@ void pond::watch_locked(steady_clock::time_point now, steady_clock::time_point& 
         v.next_send = {};
         next_wake = now;
     }
-}
-
-std::shared_ptr<pond> pond_registry::get_or_create(const std::string& name) {
-    std::lock_guard lk(mu_);
-    auto& p = ponds_[name];
-    if (!p) {
-        p = std::make_shared<pond>(name, lim_, wake_);
-        server_metrics().ponds = static_cast<int>(ponds_.size());
-        log_line("pond " + name + " created");
-    }
-    return p;
-}
-
-std::shared_ptr<pond> pond_registry::find(const std::string& name) const {
-    std::lock_guard lk(mu_);
-    auto it = ponds_.find(name);
-    return it == ponds_.end() ? nullptr : it->second;
-}
-
-std::vector<std::shared_ptr<pond>> pond_registry::all() const {
-    std::lock_guard lk(mu_);
-    std::vector<std::shared_ptr<pond>> out;
-    for (auto& [n, p] : ponds_) out.push_back(p);
-    return out;
-}
-
-void pond_registry::sweep(steady_clock::time_point now) {
-    std::lock_guard lk(mu_);
-    for (auto it = ponds_.begin(); it != ponds_.end();) {
-        auto since = it->second->empty_since();
-        if (since && now - *since >= std::chrono::duration_cast<steady_clock::duration>(
-                                         seconds_d(lim_.pond_linger_s))) {
-            log_line("pond " + it->first + " removed (no viewers for " +
-                     std::to_string(static_cast<int>(lim_.pond_linger_s)) + " s)");
-            it = ponds_.erase(it);
-        } else {
-            ++it;
-        }
-    }
-    server_metrics().ponds = static_cast<int>(ponds_.size());
 }
 
 } // namespace pond

@@ -1,7 +1,7 @@
-// pond.h: a pond is one named, shared simulation (scene, impulses, clock)
-// and the viewers watching it; the registry creates a pond on first join and
-// removes it a while after its last viewer leaves. Networking-free: a viewer
-// is reached only through viewer_sink, which must never block.
+// pond.h: a live pond is one named, shared simulation (scene, impulses,
+// clock) and the viewers watching it (pond_registry.h keeps them by name).
+// Networking-free: a viewer is reached only through viewer_sink, which must
+// never block.
 #pragma once
 
 #include "core/backend.h"
@@ -49,9 +49,11 @@ struct viewer_prefs {
     bool paused = false;
 };
 
-class pond {
+// One pond being simulated and streamed (the registry owns it; sessions hold it
+// while they watch it).
+class live_pond {
   public:
-    pond(std::string name, const server_limits& lim, std::function<void()> wake);
+    live_pond(std::string name, const server_limits& lim, std::function<void()> wake);
     const std::string& name() const { return name_; }
 
     // Adds the viewer and returns the pond's hello fields {pond, scene} as of
@@ -144,24 +146,5 @@ class pond {
     steady_clock::time_point fps_window_start_{};
     int fps_window_frames_ = 0;
 };
-
-class pond_registry {
-  public:
-    pond_registry(const server_limits& lim, std::function<void()> wake) : lim_(lim), wake_(std::move(wake)) {}
-    std::shared_ptr<pond> get_or_create(const std::string& name);
-    std::shared_ptr<pond> find(const std::string& name) const;
-    std::vector<std::shared_ptr<pond>> all() const;
-    void sweep(steady_clock::time_point now);
-
-  private:
-    const server_limits lim_;
-    std::function<void()> wake_;
-    mutable std::mutex mu_;
-    std::map<std::string, std::shared_ptr<pond>> ponds_;
-};
-
-// "default", or 1..64 of [A-Za-z0-9_.-]; throws proto_error (field "pond").
-void check_pond_name(const std::string& name);
-
 
 } // namespace pond

@@ -2,6 +2,7 @@
 // encoders the server replies with (see protocol.h).
 #include "protocol.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -315,6 +316,12 @@ field parse_heightfield(const nlohmann::json& j, int max_grid) {
     for (float v : f.v)
         if (!std::isfinite(v)) bad("heightfield", "must be finite everywhere");
     return f;
+}
+
+std::string ascii_lower(std::string_view s) {
+    std::string o(s);
+    for (auto& c : o) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return o;
 }
 
 bool percent_decode(std::string_view in, std::string& out, bool plus_is_space) {

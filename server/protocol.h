@@ -117,6 +117,9 @@ struct query_param {
 bool parse_query(std::string_view q, std::vector<query_param>& out);
 const query_param* find_param(const std::vector<query_param>& q, std::string_view key);
 
+// ASCII letters to lower case (header values, schemes, file extensions).
+std::string ascii_lower(std::string_view s);
+
 // A static file's URL path, decoded into `path`; "" when it may be looked up
 // under the web root, else why not ("path: ..."): a bad escape, no leading
 // '/', a NUL or a backslash, a ".." or a hidden segment.

@@ -138,9 +138,9 @@ void renderer::run(std::function<void(const std::string&)> on_failure) {
                 // Each pond reads the clock when its turn comes: the ponds before
                 // it took time to render, and an impulse added meanwhile must not
                 // lie in the future of this pond's frame.
-                pond::step_result r = p->step(*b, steady_clock::now(), next_wake);
-                failed += r == pond::step_result::failed;
-                rendered += r == pond::step_result::rendered;
+                live_pond::step_result r = p->step(*b, steady_clock::now(), next_wake);
+                failed += r == live_pond::step_result::failed;
+                rendered += r == live_pond::step_result::rendered;
             }
             if (rendered) gl_failures_ = 0;
             gl_failures_ += failed;

@@ -7,7 +7,7 @@
 #pragma once
 
 #include "core/backend.h"
-#include "pond.h"
+#include "pond_registry.h"
 #include "server.h"
 
 #include <atomic>

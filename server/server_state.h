@@ -3,7 +3,7 @@
 // sessions that a shutdown closes.
 #pragma once
 
-#include "pond.h"
+#include "pond_registry.h"
 #include "renderer.h"
 #include "server.h"
 

@@ -208,7 +208,7 @@ void websocket_session::on_hello(const client_message& m) {
     const auto& lim = cfg.limits;
     // Join first, and take the hello's scene in the same step: an impulse that
     // lands from now on reaches this viewer as a message, queued on this
-    // strand after the hello (see pond::join).
+    // strand after the hello (see live_pond::join).
     nlohmann::json hello = pond_->join(viewer_id_, weak_from_this(), prefs_);
     hello["type"] = "hello";
     hello["version"] = protocol_version;

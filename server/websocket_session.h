@@ -61,7 +61,7 @@ class websocket_session : public session_base,
     std::string pond_name_, query_token_, peer_;
     std::uint64_t session_id_ = 0;
     std::uint64_t viewer_id_ = 0;
-    std::shared_ptr<pond> pond_;
+    std::shared_ptr<live_pond> pond_;
     bool joined_ = false, left_ = false, closing_ = false, writing_ = false;
     bool dead_ = false; // a read or write failed: no more writes, no more timer
     viewer_prefs prefs_;

@@ -39,7 +39,7 @@ class recording_viewer : public pond::viewer_sink {
 // render thread's next-wake time that step() lowers.
 struct one_viewer_pond {
     pond::server_limits lim;
-    pond::pond p{"t", lim, [] {}};
+    pond::live_pond p{"t", lim, [] {}};
     std::shared_ptr<recording_viewer> viewer = std::make_shared<recording_viewer>();
     std::unique_ptr<pond::backend> b = pond::make_cpu_backend();
     pond::steady_clock::time_point wake = pond::steady_clock::now() + 1s;
@@ -55,18 +55,18 @@ TEST_CASE("an impulse that starts after the frame being rendered is rendered onc
     auto [p, viewer, b, wake] = t.parts(); // references into t
 
     // The calm pond's first frame; a flat pond with nothing in it is then still.
-    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::rendered);
     REQUIRE(viewer->frames.size() == 1);
     CHECK(viewer->meta(0)["plan"]["flat"] == true);
     std::this_thread::sleep_for(50ms); // past the frame period
-    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::idle);
+    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::idle);
 
     // The render thread reads its clock, and a click lands before it steps
     // this pond (another pond's render took the time in between).
     auto stale = pond::steady_clock::now();
     std::this_thread::sleep_for(5ms);
     auto msg = p.add_impulse(pond::impulse_request{}, 1);
-    REQUIRE(p.step(*b, stale, wake) == pond::pond::step_result::rendered);
+    REQUIRE(p.step(*b, stale, wake) == pond::live_pond::step_result::rendered);
     REQUIRE(viewer->frames.size() == 2);
     auto m1 = viewer->meta(1);
     CHECK(m1["time"].get<double>() < msg["t"].get<double>()); // the frame predates the impulse...
@@ -74,7 +74,7 @@ TEST_CASE("an impulse that starts after the frame being rendered is rendered onc
 
     // Once the impulse has begun the pond renders again, and its ripple shows.
     std::this_thread::sleep_for(50ms);
-    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::rendered);
     REQUIRE(viewer->frames.size() == 3);
     auto m2 = viewer->meta(2);
     CHECK(m2["time"].get<double>() > msg["t"].get<double>());
@@ -97,17 +97,17 @@ TEST_CASE("a pebble leaves the pond when its bound says, long before 10.6 s, and
 
     nlohmann::json pebble = {{{"x", 0.5}, {"y", 0.5}, {"t", 0.0}}};
     p.apply_patch({{"time", lo - 0.3}, {"impulses", pebble}}, 1);
-    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::rendered);
     CHECK(viewer->meta(viewer->frames.size() - 1)["plan"]["live_impulses"] == 1);
     CHECK(p.summary(false)["impulses"].size() == 1);
 
     p.apply_patch({{"time", hi + 0.2}}, 1); // a moment after its death
     std::this_thread::sleep_for(50ms);
-    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::rendered);
+    REQUIRE(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::rendered);
     auto last = viewer->meta(viewer->frames.size() - 1);
     CHECK(last["plan"]["live_impulses"] == 0);
     CHECK(last["plan"]["flat"] == true);
     CHECK(p.summary(false)["impulses"].empty()); // the server dropped it too
     std::this_thread::sleep_for(50ms);
-    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::pond::step_result::idle); // still
+    CHECK(p.step(*b, pond::steady_clock::now(), wake) == pond::live_pond::step_result::idle); // still
 }

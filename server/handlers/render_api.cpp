@@ -1,0 +1,112 @@
+// render_api.cpp: POST and GET /api/v1/render (proto/openapi.yaml). The
+// arguments are checked here (render_args.h); the render runs as a job of
+// the renderer (renderer.h: the render thread with GL, the CPU pool with the
+// CPU backend); its bytes are encoded back on the session's executor, as
+// `pond render` encodes them, so that both give the same bytes.
+#include "handlers.h"
+
+#include "render_args.h"
+#include "responses.h"
+#include "scene_view.h"
+
+#include "log.h"
+#include "metrics.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace pond {
+namespace {
+
+struct rest_result {
+    frame f;
+    rgb8_image image; // the scene view
+    std::string backend, error;
+    double render_ms = 0;
+};
+
+// "surface=0.412, splat=1.003, ...": each pass's time in ms.
+std::string passes_header(const frame& f) {
+    std::string passes;
+    for (auto& p : f.times) {
+        char b[64];
+        std::snprintf(b, sizeof b, "%.3f", p.ms);
+        passes += (passes.empty() ? "" : ", ") + p.name + "=" + b;
+    }
+    return passes;
+}
+
+http_response rendered_response(const rest_result& r, const render_args& a, unsigned version, bool keep_alive,
+                                 std::chrono::steady_clock::time_point t0) {
+    if (!r.error.empty()) {
+        log_line("error: REST render failed: " + r.error);
+        return error_response(version, keep_alive, http::status::internal_server_error, "render_failed",
+                              "render: " + r.error, "");
+    }
+    const frame& f = r.f;
+    http_response res{http::status::ok, version};
+    try {
+        // What `pond render` writes for the same scene.
+        res.body() = a.v == view::scene ? encode_image(r.image, a.fmt) : encode_view(f, a.v, a.fmt);
+        res.set(http::field::content_type, std::string(content_type(a.fmt)));
+    } catch (const std::exception& e) {
+        return error_response(version, keep_alive, http::status::internal_server_error, "encode_failed",
+                              std::string("encode: ") + e.what(), "");
+    }
+    double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    server_metrics().rest_render(total_ms);
+    res.set("X-Pond-Method", std::string(to_string(f.plan.meth)));
+    res.set("X-Pond-Backend", r.backend);
+    res.set("X-Pond-Grid", std::to_string(f.e.n));
+    res.set("X-Pond-Format", std::string(to_string(a.fmt)));
+    res.set("X-Pond-View", std::string(to_string(a.v)));
+    res.set("X-Pond-Render-Ms", std::to_string(r.render_ms));
+    res.set("X-Pond-Passes", passes_header(f));
+    res.set(http::field::cache_control, "no-store");
+    res.keep_alive(keep_alive);
+    return res;
+}
+
+} // namespace
+
+void handle_render(const handler_context& cx, const http_request& req, const std::vector<query_param>& query,
+                   const responder& r) {
+    const auto& lim = cx.state.cfg.limits;
+    std::shared_ptr<const render_args> args;
+    try {
+        auto accept = req[http::field::accept];
+        render_inputs in{req.method() == http::verb::post, req.body(), std::string_view(accept.data(), accept.size()),
+                         &query};
+        args = std::make_shared<const render_args>(parse_render_args(in, lim));
+    } catch (const proto_error& e) {
+        return r.send(error_response(req, e));
+    }
+    if (!cx.state.render->ready())
+        return r.send(error_response(req, http::status::service_unavailable, "not_ready",
+                                     "renderer: the backend is not up yet", ""));
+    unsigned version = req.version();
+    bool keep_alive = req.keep_alive();
+    bool queued = cx.state.render->submit([r, args, version, keep_alive](backend& b) {
+        auto res = std::make_shared<rest_result>();
+        auto t0 = std::chrono::steady_clock::now();
+        try {
+            render_request rq;
+            rq.s = args->s;
+            if (args->heightfield) rq.heightfield = &*args->heightfield;
+            res->f = b.render(rq);
+            if (args->v == view::scene) res->image = render_scene_view(b, res->f, args->s, args->s.camera, args->size);
+            res->backend = b.name();
+        } catch (const std::exception& e) {
+            res->error = e.what();
+        }
+        res->render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        r.post([r, res, args, version, keep_alive, t0] { r.send(rendered_response(*res, *args, version, keep_alive, t0)); });
+    });
+    if (!queued)
+        return r.send(error_response(req, http::status::service_unavailable, "busy",
+                                     "renderer: " + std::to_string(lim.rest_queue) + " renders are already waiting",
+                                     ""));
+}
+
+} // namespace pond

@@ -1,17 +1,18 @@
 // http_request.cpp: fuzz target for the HTTP request path. The bytes go
 // through Beast's request_parser with the server's limits (http_session.cpp
-// do_read: 1 MiB body, 16 KiB headers), then through what the router does
+// do_read: 1 MiB body, 16 KiB headers), then through what the handlers do
 // with a parsed request, without a socket:
 //   - the target split at '?', the query parser, percent_decode;
-//   - /api/v1/render: a POST body (JSON, format, view, heightfield through
-//     parse_heightfield / base64_decode / decode_npy, then parse_scene) or a
-//     GET query (aliases, set_scene_value, parse_scene);
+//   - /api/v1/render: the server's own parse_render_args (a POST body: JSON,
+//     format, view, size, heightfield through parse_heightfield /
+//     base64_decode / decode_npy, then parse_scene; or a GET query: aliases,
+//     set_scene_value, parse_scene; then the grid limit);
 //   - /api/v1/ponds/NAME[/impulses]: the name's percent_decode, a POST body
 //     through parse_impulse_fields;
 //   - anything else: the static file path guard (no "..", no hidden files).
-// http_session::handle is a member that answers on its socket; the query
-// parser and the static path guard are the server's own (protocol.h), the
-// router's checks around them are restated below.
+// The query parser, the render arguments and the static path guard are the
+// server's own (protocol.h, handlers/render_args.h); the ponds path's split
+// is restated below (check_pond_name lives with the pond registry).
 // Every refusal is serialised with rest_error_json, as send_error does.
 // Invariants: only the exceptions the server catches are thrown; a static
 // path that passes the guard stays inside the web root unless it starts
@@ -20,6 +21,7 @@
 #include "fuzz_check.h"
 
 #include "core/scene.h"
+#include "handlers/render_args.h"
 #include "protocol.h"
 
 #include <boost/beast/core/error.hpp>
@@ -72,25 +74,6 @@ void refuse(const std::string& code, const std::string& message, const std::stri
     FUZZ_CHECK(!nlohmann::json::parse(pond::rest_error_json(code, message, field), nullptr, false).is_discarded());
 }
 
-// The router's checks of format and view (http_session.cpp, /api/v1/render).
-void format_and_view(const std::string& format_s, const std::string& view_s) {
-    pond::format f;
-    if (!pond::parse_format(format_s.empty() ? "png" : format_s, f))
-        refuse("bad_request", "format: must be png, png16 or npy, got '" + pond::clip_utf8(format_s, 40) + "'", "format");
-    pond::view v;
-    if (!pond::parse_view(view_s, v))
-        refuse("bad_request", "view: must be caustics or height, got '" + pond::clip_utf8(view_s, 40) + "'", "view");
-}
-
-void scene_of(const nlohmann::json& j) {
-    try {
-        pond::scene s = pond::parse_scene(j, pond::parse_options{}); // as rest_render
-        FUZZ_CHECK(s.light.pattern == "none" || s.light.pattern == "spot" || s.light.pattern == "leaves");
-    } catch (const pond::scene_error& e) {
-        refuse("bad_request", e.what(), e.path());
-    }
-}
-
 // The router's body parse (parse_client_json: not JSON, or nested deeper than 64).
 bool body_json(const std::string& body, nlohmann::json& j) {
     try {
@@ -103,56 +86,25 @@ bool body_json(const std::string& body, nlohmann::json& j) {
     }
 }
 
-void render_post(const std::string& body) {
-    nlohmann::json j;
-    if (!body_json(body, j) || !j.is_object()) return;
-    std::string format_s, view_s = "caustics";
-    for (const char* k : {"format", "view"}) {
-        if (!j.contains(k)) continue;
-        if (!j[k].is_string()) return;
-        (k[0] == 'f' ? format_s : view_s) = j[k].get<std::string>();
-        j.erase(k);
-    }
-    if (j.contains("heightfield")) {
-        try {
-            pond::field hf = pond::parse_heightfield(j["heightfield"], 2048); // server_limits::rest_max_grid
-            FUZZ_CHECK(hf.n >= 1 && hf.n <= 2048 && hf.size() == static_cast<std::size_t>(hf.n) * hf.n);
-        } catch (const pond::proto_error& e) {
-            return refuse(e.code(), e.what(), e.field());
+// /api/v1/render: the server's own argument parser (server/handlers/render_args.h).
+void render(const http::request<http::string_body>& req, const std::vector<query_param>& query) {
+    const pond::server_limits lim;
+    auto accept = req[http::field::accept];
+    pond::render_inputs in{req.method() == http::verb::post, req.body(),
+                           std::string_view(accept.data(), accept.size()), &query};
+    try {
+        pond::render_args a = pond::parse_render_args(in, lim);
+        FUZZ_CHECK(a.s.light.pattern == "none" || a.s.light.pattern == "spot" || a.s.light.pattern == "leaves");
+        FUZZ_CHECK(pond::view_format_error(a.v, a.fmt).empty());
+        if (a.heightfield) {
+            const pond::field& hf = *a.heightfield;
+            FUZZ_CHECK(hf.n >= 1 && hf.n <= lim.rest_max_grid && hf.size() == static_cast<std::size_t>(hf.n) * hf.n);
+        } else {
+            FUZZ_CHECK(a.s.grid >= 1 && a.s.grid <= lim.rest_max_grid);
         }
-        j.erase("heightfield");
+    } catch (const pond::proto_error& e) {
+        refuse(e.code(), e.what(), e.field());
     }
-    format_and_view(format_s, view_s);
-    scene_of(j);
-}
-
-void render_get(const std::vector<query_param>& query) {
-    static const std::pair<const char*, const char*> aliases[] = {
-        {"elevation", "light.elevation"}, {"azimuth", "light.azimuth"},
-        {"irradiance", "light.irradiance"}, {"pattern", "light.pattern"},
-        {"scattering", "water.scattering"}, {"extinction", "water.extinction"},
-        {"ior", "water.ior"}};
-    nlohmann::json j = nlohmann::json::object();
-    std::string format_s, view_s = "caustics";
-    for (auto& p : query) {
-        if (p.key == "token") continue;
-        if (p.key == "format" || p.key == "view") {
-            (p.key == "format" ? format_s : view_s) = p.value;
-            continue;
-        }
-        std::string key = p.key;
-        for (auto& [a, full] : aliases)
-            if (key == a) key = full;
-        try {
-            pond::set_scene_value(j, key + "=" + p.value);
-        } catch (const pond::scene_error& e) {
-            return refuse("bad_request", p.key + ": " + e.reason(), p.key);
-        } catch (const std::exception& e) { // the router catches scene_error and std::exception
-            return refuse("bad_request", p.key + ": " + e.what(), p.key);
-        }
-    }
-    format_and_view(format_s, view_s);
-    scene_of(j);
 }
 
 } // namespace
@@ -188,8 +140,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!parse_query(raw_query, query)) return 0;
 
     if (raw_path == "/api/v1/render") {
-        if (req.method() == http::verb::post) render_post(req.body());
-        else render_get(query);
+        render(req, query);
         return 0;
     }
     if (raw_path.starts_with("/api/v1/ponds/")) {

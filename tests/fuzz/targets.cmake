@@ -12,9 +12,11 @@ set(POND_FUZZ_TARGETS ws_message scene npy png16_roundtrip npy_roundtrip http_re
 
 find_package(Boost 1.74 REQUIRED)
 
-# protocol.cpp on its own: the rest of pond_server (the Beast sessions) is
-# neither needed nor cheap to compile with coverage instrumentation.
-add_library(pond_fuzz_protocol STATIC ${PROJECT_SOURCE_DIR}/server/protocol.cpp)
+# protocol.cpp and the REST render's argument parser on their own: the rest
+# of pond_server (the Beast sessions) is neither needed nor cheap to compile
+# with coverage instrumentation.
+add_library(pond_fuzz_protocol STATIC ${PROJECT_SOURCE_DIR}/server/protocol.cpp
+                                      ${PROJECT_SOURCE_DIR}/server/handlers/render_args.cpp)
 target_include_directories(pond_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/server)
 target_link_libraries(pond_fuzz_protocol PUBLIC pond_io)
 

@@ -24,6 +24,13 @@ target_link_libraries(pond_test PRIVATE pond_test_main pond_server)
 add_test(NAME server.pond COMMAND pond_test)
 set_tests_properties(server.pond PROPERTIES TIMEOUT 60 LABELS server)
 
+# The HTTP handlers without a socket (server/handlers/handlers.h).
+add_executable(handlers_test handlers_test.cpp)
+target_link_libraries(handlers_test PRIVATE pond_test_main pond_server)
+target_compile_definitions(handlers_test PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+add_test(NAME server.handlers COMMAND handlers_test)
+set_tests_properties(server.handlers PROPERTIES TIMEOUT 120 LABELS server)
+
 find_program(POND_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(POND_SYSTEM_PYTHON)
   set(cli_arg "")

@@ -83,31 +83,35 @@ void metrics::error(const std::string& code) {
 std::string metrics::text(const std::string& backend) const {
     std::lock_guard lk(mu_);
     std::string o;
-    o += "# HELP pond_frames_rendered_total Live pond frames rendered.\n# TYPE pond_frames_rendered_total counter\n";
+    // "# HELP name help" and "# TYPE name type", then the caller's samples.
+    auto family = [&o](const char* name, const char* type, const char* help) {
+        o += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
+    };
+    auto one = [&](const char* name, const char* type, const char* help, long long v) {
+        family(name, type, help);
+        o += std::string(name) + " " + std::to_string(v) + "\n";
+    };
+    family("pond_frames_rendered_total", "counter", "Live pond frames rendered.");
     o += "pond_frames_rendered_total{backend=\"" + label_escape(backend) + "\"} " + std::to_string(frames_rendered_) + "\n";
-    o += "# HELP pond_frame_seconds Time to render one live frame (all passes).\n# TYPE pond_frame_seconds histogram\n";
+    family("pond_frame_seconds", "histogram", "Time to render one live frame (all passes).");
     frame_seconds_.write(o, "pond_frame_seconds", "");
-    o += "# HELP pond_pass_seconds Time of one render pass, by pass name.\n# TYPE pond_pass_seconds histogram\n";
+    family("pond_pass_seconds", "histogram", "Time of one render pass, by pass name.");
     for (auto& [name, h] : pass_seconds_) h.write(o, "pond_pass_seconds", "pass=\"" + label_escape(name) + "\"");
-    o += "# HELP pond_encode_seconds Time to tone-map and PNG-encode one live frame for one (view, size).\n# TYPE pond_encode_seconds histogram\n";
+    family("pond_encode_seconds", "histogram", "Time to tone-map and PNG-encode one live frame for one (view, size).");
     encode_seconds_.write(o, "pond_encode_seconds", "");
-    o += "# HELP pond_rest_render_seconds Time of a REST render, render and encode.\n# TYPE pond_rest_render_seconds histogram\n";
+    family("pond_rest_render_seconds", "histogram", "Time of a REST render, render and encode.");
     rest_seconds_.write(o, "pond_rest_render_seconds", "");
-    o += "# HELP pond_viewers WebSocket viewers connected.\n# TYPE pond_viewers gauge\n";
-    o += "pond_viewers " + std::to_string(viewers.load()) + "\n";
-    o += "# HELP pond_ponds Ponds alive.\n# TYPE pond_ponds gauge\n";
-    o += "pond_ponds " + std::to_string(ponds.load()) + "\n";
-    o += "# HELP pond_frames_sent_total Frame messages written to viewers.\n# TYPE pond_frames_sent_total counter\n";
-    o += "pond_frames_sent_total " + std::to_string(frames_sent.load()) + "\n";
-    o += "# HELP pond_frames_dropped_total Frames replaced in a viewer's slot before it could be sent.\n# TYPE pond_frames_dropped_total counter\n";
-    o += "pond_frames_dropped_total " + std::to_string(frames_dropped.load()) + "\n";
-    o += "# HELP pond_viewer_stalls_total Viewers owed a frame that nothing was sending (a server bug; the log says where).\n# TYPE pond_viewer_stalls_total counter\n";
-    o += "pond_viewer_stalls_total " + std::to_string(viewer_stalls.load()) + "\n";
-    o += "# HELP pond_ws_messages_total Text messages received from viewers.\n# TYPE pond_ws_messages_total counter\n";
-    o += "pond_ws_messages_total " + std::to_string(ws_messages.load()) + "\n";
-    o += "# HELP pond_errors_total Errors answered to clients, by code.\n# TYPE pond_errors_total counter\n";
+    one("pond_viewers", "gauge", "WebSocket viewers connected.", viewers.load());
+    one("pond_ponds", "gauge", "Ponds alive.", ponds.load());
+    one("pond_frames_sent_total", "counter", "Frame messages written to viewers.", frames_sent.load());
+    one("pond_frames_dropped_total", "counter", "Frames replaced in a viewer's slot before it could be sent.",
+        frames_dropped.load());
+    one("pond_viewer_stalls_total", "counter",
+        "Viewers owed a frame that nothing was sending (a server bug; the log says where).", viewer_stalls.load());
+    one("pond_ws_messages_total", "counter", "Text messages received from viewers.", ws_messages.load());
+    family("pond_errors_total", "counter", "Errors answered to clients, by code.");
     for (auto& [code, n] : errors_) o += "pond_errors_total{code=\"" + label_escape(code) + "\"} " + std::to_string(n) + "\n";
-    o += "# HELP pond_http_responses_total HTTP responses, by status.\n# TYPE pond_http_responses_total counter\n";
+    family("pond_http_responses_total", "counter", "HTTP responses, by status.");
     for (auto& [st, n] : responses_) o += "pond_http_responses_total{status=\"" + std::to_string(st) + "\"} " + std::to_string(n) + "\n";
     return o;
 }

@@ -37,6 +37,13 @@ def unexpected(log):
     return [l for l in log if not EXPECTED.search(l)]
 
 
+def assert_clean_exit(s, rc):
+    """After the test: the server exited 0 and its log holds only expected lines."""
+    assert rc == 0, rc
+    bad = unexpected(s.log)
+    assert not bad, bad
+
+
 def get_json(url, timeout=5):
     return json.loads(http(url, timeout)[1])
 
@@ -115,10 +122,8 @@ async def viewer_reset_mid_frame():
         print(f"20 resets mid-frame; pond viewer count back to 1 after {left:.2f} s, sessions freed after "
               f"{freed:.2f} s more; the keeper still gets frames")
     finally:
-        rc, dt = s.stop()
-    assert rc == 0, rc
-    bad = unexpected(s.log)
-    assert not bad, bad
+        rc, _ = s.stop()
+    assert_clean_exit(s, rc)
 
 
 def half_open_connections():
@@ -143,10 +148,8 @@ def half_open_connections():
         sk.close()
         h.close()
     finally:
-        rc, dt = s.stop()
-    assert rc == 0, rc
-    bad = unexpected(s.log)
-    assert not bad, bad
+        rc, _ = s.stop()
+    assert_clean_exit(s, rc)
 
 
 def slowloris():

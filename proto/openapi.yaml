@@ -72,6 +72,7 @@ components:
         impulses: {type: array, items: {type: integer}}
         fps: {type: number}
         render_ms: {type: number}
+        schedule: {type: object, description: "lane, share, fps_asked, fps, cost_ms, why_lower: as in the WebSocket stats message (proto/ws)"}
         scene: {type: object, description: "only in GET /api/v1/ponds/{name}"}
   headers:
     method: {schema: {type: string}, description: "reference | exact | splat | paper | paper8"}
@@ -86,6 +87,7 @@ components:
         X-Pond-Passes: {$ref: "#/components/headers/passes"}
         X-Pond-Grid: {schema: {type: integer}}
         X-Pond-Render-Ms: {schema: {type: number}}
+        X-Pond-Work: {schema: {type: string}, description: "sources=N, source_cells=X, pairs=Y: the estimate admission judged"}
       content:
         image/png: {schema: {type: string, format: binary}}
         application/x-npy: {schema: {type: string, format: binary}}
@@ -111,6 +113,18 @@ paths:
       description: |
         The body is JSON nested at most 64 levels deep (arrays and objects);
         deeper is refused with 400 bad_json, field body, before it is parsed.
+
+        Work admitted by its cost (server/render_cost.h): before it runs, a
+        render's work is estimated: the heightfield's wave sources x cells
+        (after the per-source rule of MODEL.md section 2) and, for exact and
+        reference, the cell x floor-point pairs. Above
+        limits.rest_max_source_cells (default 2e10) or limits.rest_max_pairs
+        (default 5e8) it is refused at once with 413 too_much_work, field
+        impulses (or grid) or method, the estimate and the limit in the
+        message. The estimate is in the answer's X-Pond-Work header.
+        A render still running after limits.rest_deadline_s (default 30 s)
+        is abandoned: 503 deadline, and its work is freed. Renders run in the
+        background lane, at low priority, beside the live ponds.
       responses:
         "200": {$ref: "#/components/responses/image"}
         "400": {$ref: "#/components/responses/error"}
@@ -142,6 +156,7 @@ paths:
         "200": {$ref: "#/components/responses/image"}
         "400": {$ref: "#/components/responses/error"}
         "401": {$ref: "#/components/responses/error"}
+        "413": {$ref: "#/components/responses/error"}
         "503": {$ref: "#/components/responses/error"}
   /api/v1/ponds:
     get:

@@ -107,7 +107,9 @@ void apply_file(server_config& c, const std::string& path) {
                                               "max_pond_impulses", "max_fps", "default_fps",
                                               "rest_queue", "rest_threads", "error_burst", "error_window_s",
                                               "pond_linger_s", "shutdown_grace_s", "http_timeout_s",
-                                              "ws_idle_timeout_s"};
+                                              "ws_idle_timeout_s", "rest_deadline_s", "rest_max_source_cells",
+                                              "rest_max_pairs", "live_max_source_cells", "live_max_pairs",
+                                              "live_slice_ms"};
                 bool ok = false;
                 for (auto* kk : known) ok = ok || lk == kk;
                 if (!ok) fail(lw + "." + lk, "unknown key");
@@ -130,6 +132,12 @@ void apply_file(server_config& c, const std::string& path) {
             read_num(v, "shutdown_grace_s", l.shutdown_grace_s, 0.1, 60, lw);
             read_num(v, "http_timeout_s", l.http_timeout_s, 0.1, 3600, lw);
             read_num(v, "ws_idle_timeout_s", l.ws_idle_timeout_s, 0.2, 86400, lw);
+            read_num(v, "rest_deadline_s", l.rest_deadline_s, 0.1, 86400, lw);
+            read_num(v, "rest_max_source_cells", l.rest_max_source_cells, 1, 1e15, lw);
+            read_num(v, "rest_max_pairs", l.rest_max_pairs, 1, 1e15, lw);
+            read_num(v, "live_max_source_cells", l.live_max_source_cells, 1, 1e15, lw);
+            read_num(v, "live_max_pairs", l.live_max_pairs, 1, 1e15, lw);
+            read_num(v, "live_slice_ms", l.live_slice_ms, 1, 1e6, lw);
         } else fail(w, "unknown key");
     }
 }

@@ -3,6 +3,7 @@
 #include "pond.h"
 
 #include "frame_encoder.h"
+#include "render_cost.h"
 
 #include "core/heightfield.h"
 #include "log.h"
@@ -168,6 +169,9 @@ nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t
                               "scene.impulses: a live pond allows at most " +
                                   std::to_string(lim_.max_pond_impulses) + ", got " +
                                   std::to_string(next.impulses.size()));
+        if (auto refusal = cost_refusal(next, estimate_render_cost(next, false),
+                                        {lim_.live_max_source_cells, lim_.live_max_pairs}, "live ponds", "scene."))
+            throw *refusal;
         if (patch.contains("time")) {
             time0_ = next.time;
             epoch_ = now;
@@ -200,7 +204,8 @@ nlohmann::json live_pond::summary(bool with_scene) const {
                         {"time", pond_time_locked(now)},
                         {"impulses", ids},
                         {"fps", render_fps_.load()},
-                        {"render_ms", render_ms_.load()}};
+                        {"render_ms", render_ms_.load()},
+                        {"schedule", schedule_json()}};
     if (with_scene) {
         scene s = scene_;
         s.time = pond_time_locked(now);
@@ -224,6 +229,7 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         ++it;
     }
     if (viewers_.empty() && !empty_since_) empty_since_ = now;
+    fps_asked_ = max_fps;
     if (max_fps == 0) return step_result::idle; // nobody is watching
     auto period = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / max_fps));
 
@@ -262,14 +268,6 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         double total = f.total_ms();
         server_metrics().frame_rendered(total, f.times);
         render_ms_ = total;
-        if (fps_window_start_ == steady_clock::time_point{}) fps_window_start_ = now;
-        ++fps_window_frames_;
-        double win = seconds_d(now - fps_window_start_).count();
-        if (win >= 1.0) {
-            render_fps_ = fps_window_frames_ / win;
-            fps_window_start_ = now;
-            fps_window_frames_ = 0;
-        }
         nlohmann::json passes = nlohmann::json::array();
         for (auto& p : f.times) passes.push_back({{"name", p.name}, {"ms", p.ms}});
         last_flat_ = f.plan.flat && no_impulses;
@@ -328,11 +326,13 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         v.next_send = v.next_send + period < now ? now + period : std::min(v.next_send + period, now + period);
         v.impulse_epoch = frame_impulse_epoch_;
     }
-    if (!(last_flat_ && version_ == rendered_version_)) next_wake = std::min(next_wake, next_due_);
+    moving_ = !(last_flat_ && version_ == rendered_version_);
+    if (moving_) next_wake = std::min(next_wake, next_due_);
     watch_locked(now, next_wake, held);
     std::uint64_t frame_no = frame_no_;
     lk.unlock();
 
+    auto encode_start = steady_clock::now();
     for (auto& [key, group] : groups) {
         auto& msg = cache_[key];
         if (!msg) {
@@ -348,7 +348,65 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         }
         for (auto& s : group.second) s->deliver_frame(msg, frame_no);
     }
+    double encode_ms = groups.empty() ? 0 : seconds_d(steady_clock::now() - encode_start).count() * 1e3;
+    account(now, rendered ? render_ms_.load() : 0, encode_ms, rendered);
     return rendered ? step_result::rendered : step_result::idle;
+}
+
+void live_pond::account(steady_clock::time_point now, double render_ms, double encode_ms, bool rendered) {
+    if (fps_window_start_ == steady_clock::time_point{}) fps_window_start_ = now;
+    fps_window_frames_ += rendered;
+    window_cost_s_ += (render_ms + encode_ms) / 1e3;
+    double win = seconds_d(now - fps_window_start_).count();
+    if (win >= 1.0) {
+        render_fps_ = fps_window_frames_ / win;
+        share_ = window_cost_s_ / win;
+        fps_window_start_ = now;
+        fps_window_frames_ = 0;
+        window_cost_s_ = 0;
+    }
+    if (!rendered) return;
+    double cost = render_ms + encode_ms;
+    double avg = cost_ms_.load() > 0 ? 0.5 * cost_ms_.load() + 0.5 * cost : cost;
+    cost_ms_ = avg;
+    lane want = lane_.load();
+    if (want == lane::live && avg > lim_.live_slice_ms) want = lane::background;
+    else if (want == lane::background && avg < lim_.live_slice_ms / 2) want = lane::live;
+    if (want == lane_.load()) return;
+    log_line("renderer: pond " + name_ + ": frames cost " + std::to_string(static_cast<int>(avg)) + " ms; now in the " +
+             (want == lane::live ? "live" : "background") + " lane");
+    // The other lane renders the next frame with its own backend (a GL
+    // frame may live on this lane's GPU context): nothing of this one is kept.
+    last_frame_.reset();
+    cache_.clear();
+    {
+        std::lock_guard lk(mu_);
+        next_due_ = now;
+    }
+    lane_.store(want, std::memory_order_release);
+    wake_();
+}
+
+nlohmann::json live_pond::schedule_json() const {
+    lane l = lane_.load();
+    int asked = fps_asked_.load();
+    double fps = render_fps_.load(), cost = cost_ms_.load();
+    std::string why;
+    if (!moving_.load()) why = "";
+    else if (l == lane::background)
+        why = "its frames cost " + std::to_string(static_cast<int>(cost)) + " ms, more than the live slice of " +
+              std::to_string(static_cast<int>(lim_.live_slice_ms)) + " ms: they render in the background lane";
+    else if (asked > 0 && fps < 0.9 * asked && cost * asked > 1000)
+        why = "its frames cost " + std::to_string(static_cast<int>(cost)) + " ms: at most " +
+              std::to_string(static_cast<int>(1000 / std::max(cost, 1e-3))) + " fps";
+    else if (asked > 0 && fps > 0 && fps < 0.9 * asked)
+        why = "the live lane is shared with other ponds";
+    return {{"lane", l == lane::live ? "live" : "background"},
+            {"share", share_.load()},
+            {"fps_asked", asked},
+            {"fps", fps},
+            {"cost_ms", cost},
+            {"why_lower", why}};
 }
 
 void live_pond::watch_locked(steady_clock::time_point now, steady_clock::time_point& next_wake,

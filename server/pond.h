@@ -79,6 +79,19 @@ class live_pond {
     double render_ms() const { return render_ms_.load(); }
     double render_fps() const { return render_fps_.load(); }
 
+    // Which lane of the renderer steps this pond (renderer.h): the live lane
+    // while a frame (render and encode) costs at most limits.live_slice_ms,
+    // the background lane once it costs more, back below half of that. Only
+    // the lane that steps the pond moves it, at the end of a step.
+    enum class lane { live, background };
+    lane current_lane() const { return lane_.load(std::memory_order_acquire); }
+    // The fraction of its lane's time this pond's frames took, over about the
+    // last second: the live lane steps the ponds that used the least first.
+    double share() const { return share_.load(); }
+    // For `stats`: lane, share, the fps asked and rendered, a frame's cost,
+    // and why the fps is lower than asked ("" when it is not).
+    nlohmann::json schedule_json() const;
+
     // Render thread only: renders when due and hands the frame to the viewers
     // that should get it. Lowers `next_wake` to when it next needs the thread.
     // Says whether it rendered, had nothing due, or the backend failed the render.
@@ -143,8 +156,16 @@ class live_pond {
 
     std::atomic<double> render_ms_{0};
     std::atomic<double> render_fps_{0};
+    std::atomic<double> share_{0};
+    std::atomic<double> cost_ms_{0};  // a frame's render + encode, smoothed
+    std::atomic<int> fps_asked_{0};
+    std::atomic<lane> lane_{lane::live};
+    std::atomic<bool> moving_{true}; // not a still pond: it renders at its fps
     steady_clock::time_point fps_window_start_{};
     int fps_window_frames_ = 0;
+    double window_cost_s_ = 0; // render + encode seconds in the current window
+    // Render thread only: folds one step's cost into share_, cost_ms_ and the lane.
+    void account(steady_clock::time_point now, double render_ms, double encode_ms, bool rendered);
 };
 
 } // namespace pond

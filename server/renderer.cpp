@@ -1,18 +1,40 @@
-// renderer.cpp: the render thread loop (see renderer.h).
+// renderer.cpp: the live and background render lanes (see renderer.h).
 #include "renderer.h"
 
 #include "log.h"
 #include "metrics.h"
 #include "select.h"
 
+#include "core/parallel.h"
+
+#include <algorithm>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 namespace pond {
+namespace {
+
+// The calling thread, and every thread it makes from now on (a CPU pool,
+// llvmpipe's rasterizer threads), at the lowest CPU priority. Raising the
+// nice value needs no privilege. Linux only; elsewhere a no-op.
+void lower_this_thread_priority() {
+#ifdef __linux__
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+#endif
+}
+
+} // namespace
 
 renderer::renderer(std::string which, const server_limits& lim) : which_(std::move(which)), lim_(lim) {}
 
 renderer::~renderer() { stop(); }
 
 void renderer::start(std::function<void(const std::string&)> on_failure) {
-    thread_ = std::thread([this, f = std::move(on_failure)] { run(f); });
+    live_ = std::thread([this, f = std::move(on_failure)] { run_live(f); });
 }
 
 void renderer::stop() {
@@ -20,46 +42,30 @@ void renderer::stop() {
         std::lock_guard lk(mu_);
         stopping_ = true;
     }
-    cv_.notify_all();
-    rest_cv_.notify_all();
-    if (thread_.joinable()) thread_.join();
-    for (auto& t : rest_workers_) t.join();
-    rest_workers_.clear();
+    live_cv_.notify_all();
+    background_cv_.notify_all();
+    if (live_.joinable()) live_.join();
+    for (auto& t : background_) t.join();
+    background_.clear();
 }
 
 void renderer::wake() {
     {
         std::lock_guard lk(mu_);
-        kicked_ = true;
+        live_kicked_ = background_kicked_ = true;
     }
-    cv_.notify_one();
+    live_cv_.notify_one();
+    background_cv_.notify_one();
 }
 
 bool renderer::submit(job j) {
     {
         std::lock_guard lk(mu_);
-        auto& q = use_pool_ ? rest_jobs_ : jobs_;
-        if (stopping_ || !ready_ || static_cast<int>(q.size()) >= lim_.rest_queue) return false;
-        q.push_back(std::move(j));
+        if (stopping_ || !ready_ || static_cast<int>(jobs_.size()) >= lim_.rest_queue) return false;
+        jobs_.push_back(std::move(j));
     }
-    (use_pool_ ? rest_cv_ : cv_).notify_one();
+    background_cv_.notify_one();
     return true;
-}
-
-void renderer::run_rest_worker(int index) {
-    std::unique_ptr<backend> b = make_cpu_backend();
-    log_line("REST worker " + std::to_string(index) + ": backend " + b->name());
-    for (;;) {
-        job j;
-        {
-            std::unique_lock lk(mu_);
-            rest_cv_.wait(lk, [this] { return stopping_ || !rest_jobs_.empty(); });
-            if (rest_jobs_.empty()) return; // stopping, and every queued render is done
-            j = std::move(rest_jobs_.front());
-            rest_jobs_.pop_front();
-        }
-        j(*b);
-    }
 }
 
 std::string renderer::backend_name() const {
@@ -77,7 +83,8 @@ std::string renderer::note() const {
 
 // A GL backend that keeps failing while it runs (a lost context, a driver
 // fault) is replaced by the CPU backend, which cannot lose a context: the
-// ponds go on streaming, /readyz and the log say why.
+// ponds go on streaming, /readyz and the log say why. The background lane
+// follows (it makes the live lane's kind of backend before its next job).
 void renderer::fall_back_to_cpu(std::unique_ptr<backend>& b) {
     const std::string why = "GL failed " + std::to_string(gl_failures_) +
                             " renders in a row; using the CPU backend";
@@ -92,7 +99,29 @@ void renderer::fall_back_to_cpu(std::unique_ptr<backend>& b) {
     note_ = why;
 }
 
-void renderer::run(std::function<void(const std::string&)> on_failure) {
+std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, steady_clock::time_point& next_wake) {
+    if (!ponds_) return {0, 0};
+    std::vector<std::shared_ptr<live_pond>> mine;
+    for (auto& p : ponds_->all())
+        if (p->current_lane() == lane) mine.push_back(std::move(p));
+    // Least served first: when several ponds are due at once, the one that
+    // used the least of the lane over the last second goes first, so a cheap
+    // pond waits for at most one frame of a costly one.
+    std::stable_sort(mine.begin(), mine.end(), [](auto& a, auto& c) { return a->share() < c->share(); });
+    int rendered = 0, failed = 0;
+    for (auto& p : mine) {
+        if (p->current_lane() != lane) continue; // moved by the step of another pond? never: only its own step moves it
+        // Each pond reads the clock when its turn comes: the ponds before it
+        // took time to render, and an impulse added meanwhile must not lie in
+        // the future of this pond's frame.
+        live_pond::step_result r = p->step(b, steady_clock::now(), next_wake);
+        failed += r == live_pond::step_result::failed;
+        rendered += r == live_pond::step_result::rendered;
+    }
+    return {rendered, failed};
+}
+
+void renderer::run_live(std::function<void(const std::string&)> on_failure) {
     std::unique_ptr<backend> b;
     try {
         backend_choice c = make_backend(which_);
@@ -106,57 +135,79 @@ void renderer::run(std::function<void(const std::string&)> on_failure) {
         on_failure(e.what());
         return;
     }
-    if (backend_name() == "cpu") {
-        std::lock_guard lk(mu_);
-        use_pool_ = true;
-        for (int i = 0; i < std::max(1, lim_.rest_threads); ++i)
-            rest_workers_.emplace_back([this, i] { run_rest_worker(i); });
-    }
+    for (int i = 0; i < std::max(1, lim_.rest_threads); ++i) background_.emplace_back([this, i] { run_background(i); });
     ready_ = true;
     log_line("renderer: backend " + backend_name() + " (" + renderer_name() + ")" +
              (note().empty() ? "" : "; " + note()));
 
     auto next_sweep = steady_clock::now();
     for (;;) {
+        {
+            std::lock_guard lk(mu_);
+            if (stopping_) break;
+        }
+        auto now = steady_clock::now();
+        auto next_wake = now + std::chrono::seconds(1);
+        auto [rendered, failed] = step_ponds(*b, live_pond::lane::live, next_wake);
+        if (rendered) gl_failures_ = 0;
+        gl_failures_ += failed;
+        if (gl_failures_ >= gl_failures_before_fallback && b->name() == "gl") fall_back_to_cpu(b);
+        if (ponds_ && now >= next_sweep) {
+            ponds_->sweep(now);
+            next_sweep = now + std::chrono::seconds(1);
+        }
+        std::unique_lock lk(mu_);
+        if (stopping_) break;
+        live_cv_.wait_until(lk, std::min(next_wake, next_sweep), [this] { return live_kicked_ || stopping_; });
+        live_kicked_ = false;
+    }
+    ready_ = false;
+    b.reset(); // the GL context dies on the thread that made it
+}
+
+void renderer::run_background(int index) {
+    lower_this_thread_priority();
+    use_background_pool();
+    std::unique_ptr<backend> b;
+    auto ensure_backend = [&] {
+        std::string want = backend_name();
+        if (b && b->name() == want) return;
+        b.reset();
+        try {
+            b = make_backend(want).chosen;
+        } catch (const std::exception& e) {
+            log_line("renderer: background lane " + std::to_string(index) + ": no " + want + " backend (" + e.what() +
+                     "); using the CPU backend");
+            b = make_cpu_backend();
+        }
+        log_line("renderer: background lane " + std::to_string(index) + ": backend " + b->name());
+    };
+    ensure_backend();
+    for (;;) {
         job j;
+        auto next_wake = steady_clock::now() + std::chrono::seconds(1);
         {
             std::lock_guard lk(mu_);
             if (!jobs_.empty()) {
                 j = std::move(jobs_.front());
                 jobs_.pop_front();
             } else if (stopping_) {
-                break;
+                break; // stopping, and every queued render is done
             }
         }
-        if (j) j(*b); // one REST job per round, then the ponds
-
-        auto now = steady_clock::now();
-        auto next_wake = now + std::chrono::seconds(1);
-        if (ponds_) {
-            int failed = 0, rendered = 0;
-            for (auto& p : ponds_->all()) {
-                // Each pond reads the clock when its turn comes: the ponds before
-                // it took time to render, and an impulse added meanwhile must not
-                // lie in the future of this pond's frame.
-                live_pond::step_result r = p->step(*b, steady_clock::now(), next_wake);
-                failed += r == live_pond::step_result::failed;
-                rendered += r == live_pond::step_result::rendered;
-            }
-            if (rendered) gl_failures_ = 0;
-            gl_failures_ += failed;
-            if (gl_failures_ >= gl_failures_before_fallback && b->name() == "gl") fall_back_to_cpu(b);
-            if (now >= next_sweep) {
-                ponds_->sweep(now);
-                next_sweep = now + std::chrono::seconds(1);
-            }
+        if (j) {
+            ensure_backend();
+            j(*b);
         }
+        // The first background thread also steps the ponds whose frames are
+        // too costly for the live lane (one pond, one lane: never two threads).
+        if (index == 0) step_ponds(*b, live_pond::lane::background, next_wake);
         std::unique_lock lk(mu_);
         if (!jobs_.empty() || stopping_) continue;
-        cv_.wait_until(lk, std::min(next_wake, next_sweep), [this] { return kicked_ || stopping_ || !jobs_.empty(); });
-        kicked_ = false;
+        background_cv_.wait_until(lk, next_wake, [this] { return background_kicked_ || stopping_ || !jobs_.empty(); });
+        background_kicked_ = false;
     }
-    ready_ = false;
-    b.reset(); // the GL context dies on the thread that made it
+    b.reset();
 }
 
 } // namespace pond

@@ -1,9 +1,15 @@
-// renderer.h: the one render thread. It owns the backend (a GL context is
-// bound to the thread that made it) and renders every watched pond at its
-// frame rate. REST render jobs run on a pool of CPU backends when the
-// server's backend is the CPU (the same bytes as `pond render --backend cpu`,
-// and a 2048^2 render does not stop the live ponds); with GL they run on the
-// render thread between pond rounds, one job per round.
+// renderer.h: the render lanes. Each lane is a thread that owns its own
+// backend (a GL context is bound to the thread that made it):
+//   - the live lane (one thread, normal priority) steps every pond whose
+//     frames are cheap (live_pond::lane::live), the ponds that used the least
+//     of it over the last second first;
+//   - the background lane (limits.rest_threads threads at the lowest CPU
+//     priority, with a CPU pool of their own) runs the REST renders, and
+//     its first thread also steps the ponds whose frames cost more than
+//     limits.live_slice_ms (live_pond::lane::background).
+// So neither a heavy REST render nor a heavy pond takes time from a cheap
+// pond's viewers (docs/server.md "Fair shares and bounded work"). Both lanes
+// use the same kind of backend (GL when the live lane has GL).
 #pragma once
 
 #include "core/backend.h"
@@ -14,6 +20,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -28,12 +35,12 @@ class renderer {
     renderer(std::string which, const server_limits& lim);
     ~renderer();
     void attach(pond_registry* ponds) { ponds_ = ponds; }
-    // Starts the thread; `on_failure` runs (on that thread) if no backend can be made.
+    // Starts the lanes; `on_failure` runs (on the live lane's thread) if no backend can be made.
     void start(std::function<void(const std::string&)> on_failure);
-    // Finishes the queued jobs, then stops the thread.
+    // Finishes the queued jobs, then stops the lanes.
     void stop();
     void wake();
-    // Queues a job for the render thread; false when the queue is full or stopping.
+    // Queues a REST job for the background lane; false when the queue is full or stopping.
     bool submit(job j);
 
     bool ready() const { return ready_.load(); }
@@ -42,26 +49,25 @@ class renderer {
     std::string note() const;
 
   private:
-    void run(std::function<void(const std::string&)> on_failure);
+    void run_live(std::function<void(const std::string&)> on_failure);
+    void run_background(int index);
     void fall_back_to_cpu(std::unique_ptr<backend>& b);
-    void run_rest_worker(int index);
+    // Steps the ponds of one lane; lowers next_wake. Returns (rendered, failed).
+    std::pair<int, int> step_ponds(backend& b, live_pond::lane lane, steady_clock::time_point& next_wake);
 
     const std::string which_;
     const server_limits lim_;
     pond_registry* ponds_ = nullptr;
-    std::thread thread_;
+    std::thread live_;
+    std::vector<std::thread> background_;
     mutable std::mutex mu_;
-    std::condition_variable cv_;
-    std::deque<job> jobs_;      // for the render thread (GL)
-    std::deque<job> rest_jobs_; // for the CPU pool
-    std::condition_variable rest_cv_;
-    std::vector<std::thread> rest_workers_;
-    bool use_pool_ = false;
+    std::condition_variable live_cv_, background_cv_;
+    std::deque<job> jobs_; // REST renders, for the background lane
     bool stopping_ = false;
-    bool kicked_ = false;
+    bool live_kicked_ = false, background_kicked_ = false;
     std::atomic<bool> ready_{false};
     std::string backend_name_, renderer_name_, note_;
-    int gl_failures_ = 0; // pond renders failed since the last one that worked (render thread)
+    int gl_failures_ = 0; // live renders failed since the last one that worked (live lane)
     static constexpr int gl_failures_before_fallback = 3;
 };
 

@@ -27,7 +27,14 @@ struct server_limits {
     int max_fps = 60;                         // fps a viewer may ask for
     int default_fps = 30;
     int rest_queue = 16;                      // REST renders waiting; more get 503
-    int rest_threads = 1;                     // CPU backend: REST renders beside the live ponds
+    int rest_threads = 1;                     // the background lane: REST renders beside the live ponds
+    double rest_deadline_s = 30;              // a REST render still running after this is abandoned (503)
+    // A frame's work, estimated before it runs (render_cost.h): more is refused.
+    double rest_max_source_cells = 2e10;      // REST: wave sources x cells of the heightfield
+    double rest_max_pairs = 5e8;              // REST: exact / reference cell x floor-point pairs
+    double live_max_source_cells = 1.5e9;     // a live pond's scene (scene messages)
+    double live_max_pairs = 1e8;
+    double live_slice_ms = 40;                // a live pond whose frames cost more renders in the background lane
     int error_burst = 20;                     // this many invalid messages ...
     double error_window_s = 10;               // ... within this window close the connection
     double pond_linger_s = 60;                // a pond without viewers lives this long

@@ -389,7 +389,8 @@ void websocket_session::on_timer(beast::error_code ec) {
                         {"viewers", pond_->viewer_count()},
                         {"frames_sent", frames_sent_},
                         {"frames_dropped", frames_dropped_.load()},
-                        {"render_ms", pond_->render_ms()}};
+                        {"render_ms", pond_->render_ms()},
+                        {"schedule", pond_->schedule_json()}};
     sent_at_last_stats_ = frames_sent_;
     // A viewer that does not read stops getting stats before its text queue fills.
     if (texts_.size() < text_queue_limit / 2) send_text(s.dump());

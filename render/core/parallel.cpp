@@ -98,7 +98,13 @@ class pool {
     std::atomic<bool> busy_{false};
 };
 
+thread_local bool background_thread = false;
+
 pool& the_pool() {
+    if (background_thread) {
+        static pool background; // made by the first background thread: its workers share its priority
+        return background;
+    }
     static pool p;
     return p;
 }
@@ -107,5 +113,6 @@ pool& the_pool() {
 
 void parallel_for(int n, const std::function<void(int, int)>& body) { the_pool().run(n, body); }
 int worker_count() { return the_pool().size(); }
+void use_background_pool() { background_thread = true; }
 
 } // namespace pond

@@ -12,4 +12,11 @@ namespace pond {
 void parallel_for(int n, const std::function<void(int, int)>& body);
 int worker_count();
 
+// From now on, parallel_for on the calling thread uses a second pool, the
+// background one, made by the first thread that asks for it: a server's
+// background lane (REST renders, heavy ponds) lowers its own priority and
+// then calls this, so that its workers inherit that priority and the live
+// lane's pool is never taken by background work.
+void use_background_pool();
+
 } // namespace pond

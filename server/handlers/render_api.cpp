@@ -6,6 +6,7 @@
 #include "handlers.h"
 
 #include "render_args.h"
+#include "render_cost.h"
 #include "responses.h"
 #include "scene_view.h"
 
@@ -37,8 +38,8 @@ std::string passes_header(const frame& f) {
     return passes;
 }
 
-http_response rendered_response(const rest_result& r, const render_args& a, unsigned version, bool keep_alive,
-                                 std::chrono::steady_clock::time_point t0) {
+http_response rendered_response(const rest_result& r, const render_args& a, const render_cost& cost,
+                                 unsigned version, bool keep_alive, std::chrono::steady_clock::time_point t0) {
     if (!r.error.empty()) {
         log_line("error: REST render failed: " + r.error);
         return error_response(version, keep_alive, http::status::internal_server_error, "render_failed",
@@ -63,6 +64,10 @@ http_response rendered_response(const rest_result& r, const render_args& a, unsi
     res.set("X-Pond-View", std::string(to_string(a.v)));
     res.set("X-Pond-Render-Ms", std::to_string(r.render_ms));
     res.set("X-Pond-Passes", passes_header(f));
+    char work[96];
+    std::snprintf(work, sizeof work, "sources=%d, source_cells=%.4g, pairs=%.4g", cost.sources, cost.source_cells,
+                  cost.pairs);
+    res.set("X-Pond-Work", work); // the estimate admission judged (render_cost.h)
     res.set(http::field::cache_control, "no-store");
     res.keep_alive(keep_alive);
     return res;
@@ -82,12 +87,16 @@ void handle_render(const handler_context& cx, const http_request& req, const std
     } catch (const proto_error& e) {
         return r.send(error_response(req, e));
     }
+    const render_cost cost = estimate_render_cost(args->s, args->heightfield.has_value());
+    if (auto refusal = cost_refusal(args->s, cost, {lim.rest_max_source_cells, lim.rest_max_pairs}, "REST renders"))
+        return r.send(error_response(req, http::status::payload_too_large, refusal->code(), refusal->what(),
+                                     refusal->field()));
     if (!cx.state.render->ready())
         return r.send(error_response(req, http::status::service_unavailable, "not_ready",
                                      "renderer: the backend is not up yet", ""));
     unsigned version = req.version();
     bool keep_alive = req.keep_alive();
-    bool queued = cx.state.render->submit([r, args, version, keep_alive](backend& b) {
+    bool queued = cx.state.render->submit([r, args, cost, version, keep_alive](backend& b) {
         auto res = std::make_shared<rest_result>();
         auto t0 = std::chrono::steady_clock::now();
         try {
@@ -101,7 +110,9 @@ void handle_render(const handler_context& cx, const http_request& req, const std
             res->error = e.what();
         }
         res->render_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        r.post([r, res, args, version, keep_alive, t0] { r.send(rendered_response(*res, *args, version, keep_alive, t0)); });
+        r.post([r, res, args, cost, version, keep_alive, t0] {
+            r.send(rendered_response(*res, *args, cost, version, keep_alive, t0));
+        });
     });
     if (!queued)
         return r.send(error_response(req, http::status::service_unavailable, "busy",

@@ -7,6 +7,7 @@
 #include "scene_args.h"
 
 #include "io/image.h"
+#include "output.h"
 #include "select.h"
 
 #include <algorithm>
@@ -85,7 +86,7 @@ int bench_command(const args& a_in) {
                 std::vector<std::uint8_t> rgb;
                 auto frame_at = [&](int k) {
                     rq.s.time = s.time + k / 30.0; // a moving pond: nothing is reused
-                    return full_frame(*bc.chosen, rq, rgb);
+                    return bc.chosen->render_rgb8(rq, {}, rgb);
                 };
                 try {
                     // One warm-up frame (shader compile, allocation), then timed frames.

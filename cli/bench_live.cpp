@@ -128,11 +128,11 @@ std::vector<frame_sample> time_frames(backend& b, render_request rq, const scene
     std::vector<std::uint8_t> rgb;
     try {
         rq.s = warm_up;
-        full_frame(b, rq, rgb);
+        b.render_rgb8(rq, {}, rgb);
         for (int k = 0; k < count; ++k) {
             rq.s = scene_at(k);
             auto t0 = std::chrono::steady_clock::now();
-            frame f = full_frame(b, rq, rgb);
+            frame f = b.render_rgb8(rq, {}, rgb);
             out.push_back(sample(f, ms_since(t0), rq.s.grid));
         }
     } catch (const std::exception& e) {

@@ -1,11 +1,6 @@
 // bench_util.cpp: the helpers the benchmarks share (bench_util.h).
 #include "bench_util.h"
 
-#include "io/image.h"
-#ifdef POND_HAVE_GL
-#include "gl/gl_backend.h"
-#endif
-
 #include <algorithm>
 #include <sstream>
 
@@ -73,18 +68,6 @@ std::vector<method> parse_methods(const std::string& list) {
         out.push_back(mm);
     }
     return out;
-}
-
-frame full_frame(backend& b, const render_request& rq, std::vector<std::uint8_t>& rgb) {
-    const display_desc disp{};
-#ifdef POND_HAVE_GL
-    if (auto* g = dynamic_cast<gl_backend*>(&b)) return g->render_rgb8(rq, disp, rgb);
-#endif
-    frame f = b.render(rq);
-    auto t0 = std::chrono::steady_clock::now();
-    rgb = tonemap_caustics(f.e, f.e_flat, disp);
-    f.times.push_back({"tonemap", ms_since(t0)});
-    return f;
 }
 
 } // namespace pond::cli

@@ -1,6 +1,7 @@
 // bench_util.h: what the three benchmarks of `pond bench` share (the table of
-// methods, `bench accuracy`, `bench --live`): list options, the median, the
-// clock, and the full frame they time, so that they read and time alike.
+// methods, `bench accuracy`, `bench --live`): list options, the median and
+// the clock, so that they read and time alike. The full frame they time is
+// backend::render_rgb8: the passes, the tone map to RGB8 and its read back.
 #pragma once
 
 #include "commands.h"
@@ -32,10 +33,5 @@ std::vector<int> whole_numbers(const std::string& list, const std::string& key, 
 double positive_number(const scene_args& sa, const std::string& key, const std::string& def);
 
 std::vector<method> parse_methods(const std::string& list);
-
-// One full frame as a viewer gets it: the backend's passes, then the tone map
-// to RGB8 and its read back (on the GPU for GL; tonemap_caustics on the CPU,
-// timed as the pass "tonemap"). No PNG.
-frame full_frame(backend& b, const render_request& rq, std::vector<std::uint8_t>& rgb);
 
 } // namespace pond::cli

@@ -3,6 +3,7 @@
 
 #include "core/scene.h"
 #include "io/image.h"
+#include "select.h"
 
 #include <cstdio>
 #include <cstring>
@@ -11,9 +12,6 @@
 
 #ifdef POND_HAVE_SERVER
 #include "server.h"
-#endif
-#ifdef POND_HAVE_GL
-#include "gl/gl_backend.h"
 #endif
 
 namespace {
@@ -34,13 +32,8 @@ const char* usage =
     "  serve   [--config FILE] [--listen 127.0.0.1:8080] [--backend auto] ...\n";
 
 int devices_command() {
-#ifdef POND_HAVE_GL
-    for (const std::string& d : pond::list_egl_devices()) std::printf("%s\n", d.c_str());
+    for (const std::string& d : pond::list_devices()) std::printf("%s\n", d.c_str());
     return 0;
-#else
-    std::fprintf(stderr, "pond: this build has no GL backend\n");
-    return 1;
-#endif
 }
 
 } // namespace

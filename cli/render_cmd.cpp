@@ -5,6 +5,7 @@
 #include "core/heightfield.h"
 #include "core/plan.h"
 #include "io/image.h"
+#include "output.h"
 #include "scene_view.h"
 #include "select.h"
 

@@ -17,6 +17,14 @@ bool gl_available_in_build() {
 #endif
 }
 
+std::vector<std::string> list_devices() {
+#ifdef POND_HAVE_GL
+    return list_egl_devices();
+#else
+    throw std::runtime_error("this build has no GL backend");
+#endif
+}
+
 backend_choice make_backend(std::string_view which) {
     backend_choice out;
     if (which == "cpu") {

@@ -1,6 +1,7 @@
 // select.h: the one place that chooses a backend. "gl" makes an EGL context
 // (NVIDIA through EGL's device platform, else Mesa's surfaceless llvmpipe);
-// "cpu" is the pure C++ path; "auto" is GL when a context can be made.
+// "cpu" is the pure C++ path; "auto" is GL when a context can be made. The
+// only file outside render/gl that names the GL backend is select.cpp.
 #pragma once
 
 #include "core/backend.h"
@@ -8,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace pond {
 
@@ -20,5 +22,9 @@ struct backend_choice {
 // context can be made, or when `which` is not gl|cpu|auto.
 backend_choice make_backend(std::string_view which);
 bool gl_available_in_build();
+// The devices a GL backend could run on, one line per EGL device:
+// "N: hardware|software [DRM node] [extensions]". Throws std::runtime_error
+// ("this build has no GL backend") in a build without GL.
+std::vector<std::string> list_devices();
 
 } // namespace pond

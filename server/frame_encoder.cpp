@@ -3,6 +3,7 @@
 
 #include "metrics.h"
 #include "protocol.h"
+#include "output.h"
 #include "scene_view.h"
 
 #include <algorithm>

@@ -2,6 +2,7 @@
 // WebSocket upgrade (see http_session.h and proto/openapi.yaml).
 #include "http_session.h"
 
+#include "output.h"
 #include "scene_view.h"
 
 #include "log.h"

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/field.h"
+#include "core/view.h"
 #include "io/image.h"
 #include "server.h"
 

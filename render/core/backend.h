@@ -1,11 +1,15 @@
 // backend.h: the one interface every renderer implements (CPU here, GL in
-// render/gl). A backend turns a scene into a frame: the floor irradiance E,
-// the heightfield, the plan it ran and the time of each pass.
+// render/gl), and everything a front end asks of one: a frame (the floor
+// irradiance E, the heightfield, the plan it ran and the time of each pass),
+// the same frame tone-mapped to RGB8, and the scene view of a frame. No
+// caller needs to know which backend it holds; render/select.h makes one.
 #pragma once
 
 #include "field.h"
 #include "plan.h"
 #include "scene.h"
+#include "tonemap.h"
+#include "view.h"
 
 #include <cstdint>
 #include <memory>
@@ -44,8 +48,27 @@ class backend {
     virtual std::string name() const = 0;     // "cpu" or "gl"
     virtual std::string renderer() const = 0; // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
     virtual frame render(const render_request& rq) = 0;
+
+    // The frame tone-mapped as tonemap_caustics(f.e, f.e_flat, d) does it, as
+    // RGB8 (rows top to bottom): a viewer's frame, no PNG. The default renders
+    // and tone maps on the host, timed as the pass "tonemap"; GL tone maps on
+    // the GPU and returns a frame whose e and h are empty (unless d.stretch).
+    virtual frame render_rgb8(const render_request& rq, const display_desc& d,
+                              std::vector<std::uint8_t>& rgb);
+
+    // The scene view (view.h) of f, a frame of scene s that this backend
+    // rendered. The default is the CPU tracer (render_scene_view_cpu); GL runs
+    // its scene_view pass on the frame still on the GPU. Throws
+    // std::invalid_argument when f carries no E and h to view.
+    virtual rgb8_image render_scene_view(const frame& f, const scene& s, const camera_desc& c,
+                                         view_size size, const display_desc& d);
 };
 
 std::unique_ptr<backend> make_cpu_backend();
+
+// The scene view on the CPU: the floor textured with f's caustics view
+// (tonemap_caustics with d), traced from camera c; the oracle of GL's pass.
+rgb8_image render_scene_view_cpu(const frame& f, const scene& s, const camera_desc& c, view_size size,
+                                 const display_desc& d = {});
 
 } // namespace pond

@@ -1,51 +1,109 @@
-// cpu_backend.cpp: the CPU backend. Runs the plan's passes in order, times
-// each, and keeps a flat pond's frame until something that matters changes.
+// cpu_backend.cpp: the CPU backend: the plan's passes, as the CPU methods
+// (methods.h) compute them, run and timed by the frame driver.
 #include "backend.h"
+#include "frame_driver.h"
 #include "methods.h"
 #include "optics.h"
 #include "parallel.h"
 #include "pattern.h"
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 namespace pond {
 
-double frame::total_ms() const {
-    double t = 0;
-    for (const pass_time& p : times) t += p.ms;
-    return t;
-}
-
 namespace {
 
-class pass_timer {
+// The passes of one frame and what they hand each other.
+class cpu_passes final : public frame_passes {
   public:
-    pass_timer(std::vector<pass_time>& out, std::string name)
-        : out_(out), name_(std::move(name)), start_(std::chrono::steady_clock::now()) {}
-    ~pass_timer() {
-        auto end = std::chrono::steady_clock::now();
-        out_.push_back({name_, std::chrono::duration<double, std::milli>(end - start_).count()});
+    void begin(frame_job& j) override {
+        fl_ = flat(j.s);
+        j.f.e_flat = fl_.e_flat;
+        pattern_ = field();
+        st_ = surface_terms();
+        flux_ = field();
+        window_.reset();
+        if (!j.f.plan.has("heightfield")) j.f.h = field(j.s.grid, 0.0f); // a flat pond
+        times_.clear();
     }
 
-  private:
-    std::vector<pass_time>& out_;
-    std::string name_;
-    std::chrono::steady_clock::time_point start_;
-};
+    void run(const std::string& pass, frame_job& j) override {
+        const scene& s = j.s;
+        frame& f = j.f;
+        if (pass == "heightfield") {
+            if (j.rq.heightfield) {
+                f.h = *j.rq.heightfield;
+                return;
+            }
+            // The accuracy methods keep the double sum (their error against
+            // the reference is ~1e-7: a float heightfield would show in it);
+            // the live methods take the float32 lanes (docs/core.md).
+            const bool accurate = s.meth == method::reference || s.meth == method::exact;
+            heightfield_work work;
+            f.h = compute_heightfield(s, j.src,
+                                      accurate ? heightfield_precision::float64 : heightfield_precision::float32,
+                                      &work);
+            f.stats["heightfield"] = {{"source_cells", work.source_cells},
+                                      {"evaluated", work.evaluated},
+                                      {"precision", accurate ? "float64" : "float32"},
+                                      {"simd", accurate ? "none" : heightfield_simd()}};
+        } else if (pass == "pattern") {
+            pattern_ = j.rq.pattern ? resample_pattern(*j.rq.pattern, s.grid) : make_pattern(s);
+        } else if (pass == "surface") {
+            st_ = compute_surface(s, f.h, pattern_);
+        } else if (pass == "reference") {
+            f.e = run_reference(inputs(j));
+        } else if (pass == "exact.normalise" || pass == "exact") {
+            const method_inputs in = inputs(j);
+            if (!window_) window_ = exact_window_for(in);
+            if (pass == "exact.normalise") {
+                flux_ = exact_normalised_flux(in, *window_);
+                return;
+            }
+            f.e = run_exact(in, *window_, flux_.empty() ? nullptr : &flux_);
+            f.stats["exact_window"] = {{"radius_cells", window_->radius},
+                                       {"lobe_radius_m", window_->lobe_radius},
+                                       {"max_displacement_m", window_->max_displacement}};
+        } else if (pass == "splat.deposit") {
+            f.e = splat_deposit(inputs(j), j.rq.splat_subsample);
+        } else if (pass == "splat.blur") {
+            gaussian_blur(f.e, f.plan.blur_sigma_cells);
+        } else if (pass == "paper.convolve") {
+            f.e = run_paper(inputs(j));
+        } else if (pass == "paper8") {
+            f.e = run_paper8(inputs(j), j.src);
+        } else {
+            throw std::logic_error("cpu: the plan's pass '" + pass + "' has no CPU implementation");
+        }
+    }
 
-// What a flat frame depends on: the scene without its clock and impulses.
-std::string flat_key(const scene& s) {
-    scene k = s;
-    k.time = 0;
-    k.impulses.clear();
-    k.camera = {}; // the scene view's camera changes no caustic
-    return to_json(k).dump();
-}
+    void start(const std::string& pass) override {
+        pass_ = pass;
+        start_ = std::chrono::steady_clock::now();
+    }
+    void stop() override {
+        const auto end = std::chrono::steady_clock::now();
+        times_.push_back({pass_, std::chrono::duration<double, std::milli>(end - start_).count()});
+    }
+    std::vector<pass_time> times() override { return std::move(times_); }
+
+  private:
+    method_inputs inputs(const frame_job& j) const {
+        const render_plan& p = j.f.plan;
+        return {j.s, j.f.h, st_, pattern_, fl_, p.lobe, j.s.width / j.s.grid, p.absorption,
+                p.normalise_footprints};
+    }
+
+    flat_surface fl_{};
+    field pattern_, flux_;
+    surface_terms st_;
+    std::optional<exact_window> window_;
+    std::string pass_;
+    std::chrono::steady_clock::time_point start_;
+    std::vector<pass_time> times_;
+};
 
 class cpu_backend final : public backend {
   public:
@@ -53,125 +111,13 @@ class cpu_backend final : public backend {
     std::string renderer() const override {
         return "CPU (" + std::to_string(worker_count()) + " threads, float32 / double)";
     }
-
     frame render(const render_request& rq) override {
-        scene s = rq.s;
-        if (rq.heightfield) s.grid = rq.heightfield->n;
-        if (s.grid < 1) throw std::invalid_argument("grid: must be >= 1");
-        wave_sources src;
-        if (!rq.heightfield) src = collect_wave_sources(s);
-        frame f;
-        double bound = -1;
-        if (rq.heightfield)
-            for (float x : rq.heightfield->v) bound = std::max(bound, static_cast<double>(std::fabs(x)));
-        f.plan = make_plan(s, src, rq.heightfield != nullptr, bound);
-        if (rq.pattern) f.plan.light_pattern = s.effects.light_pattern;
-
-        std::string key;
-        if (f.plan.flat && !rq.pattern) {
-            key = flat_key(s) + "|subsample=" + std::to_string(rq.splat_subsample);
-            if (cache_ && cache_key_ == key) {
-                frame out = *cache_;
-                out.plan = f.plan;
-                out.reused = true;
-                out.times.clear();
-                return out;
-            }
-        }
-
-        const double delta = s.width / s.grid;
-        {
-            if (rq.heightfield) {
-                pass_timer t(f.times, "heightfield");
-                f.h = *rq.heightfield;
-            } else if (!f.plan.flat) {
-                // The accuracy methods keep the double sum (their error against
-                // the reference is ~1e-7: a float heightfield would show in it);
-                // the live methods take the float32 lanes (docs/core.md).
-                bool accurate = s.meth == method::reference || s.meth == method::exact;
-                heightfield_work work;
-                {
-                    pass_timer t(f.times, "heightfield");
-                    f.h = compute_heightfield(s, src,
-                                              accurate ? heightfield_precision::float64
-                                                       : heightfield_precision::float32,
-                                              &work);
-                }
-                f.stats["heightfield"] = {{"source_cells", work.source_cells},
-                                          {"evaluated", work.evaluated},
-                                          {"precision", accurate ? "float64" : "float32"},
-                                          {"simd", accurate ? "none" : heightfield_simd()}};
-            } else {
-                f.h = field(s.grid, 0.0f);
-            }
-        }
-        field pattern;
-        if (f.plan.light_pattern) {
-            pass_timer t(f.times, "pattern");
-            pattern = rq.pattern ? resample_pattern(*rq.pattern, s.grid) : make_pattern(s);
-        }
-        surface_terms st;
-        if (f.plan.has("surface")) {
-            pass_timer t(f.times, "surface");
-            st = compute_surface(s, f.h, pattern);
-        }
-        method_inputs in{s, f.h, st, pattern, flat(s), f.plan.lobe, delta, f.plan.absorption,
-                         f.plan.normalise_footprints};
-        f.e_flat = in.fl.e_flat;
-        switch (s.meth) {
-        case method::reference: {
-            pass_timer t(f.times, "reference");
-            f.e = run_reference(in);
-            break;
-        }
-        case method::exact: {
-            exact_window w = exact_window_for(in);
-            field flux;
-            if (f.plan.has("exact.normalise")) {
-                pass_timer t(f.times, "exact.normalise");
-                flux = exact_normalised_flux(in, w);
-            }
-            {
-                pass_timer t(f.times, "exact");
-                f.e = run_exact(in, w, flux.empty() ? nullptr : &flux);
-            }
-            f.stats["exact_window"] = {{"radius_cells", w.radius},
-                                       {"lobe_radius_m", w.lobe_radius},
-                                       {"max_displacement_m", w.max_displacement}};
-            break;
-        }
-        case method::splat: {
-            {
-                pass_timer t(f.times, "splat.deposit");
-                f.e = splat_deposit(in, rq.splat_subsample);
-            }
-            if (f.plan.has("splat.blur")) {
-                pass_timer t(f.times, "splat.blur");
-                gaussian_blur(f.e, f.plan.blur_sigma_cells);
-            }
-            break;
-        }
-        case method::paper: {
-            pass_timer t(f.times, "paper.convolve");
-            f.e = run_paper(in);
-            break;
-        }
-        case method::paper8: {
-            pass_timer t(f.times, "paper8");
-            f.e = run_paper8(in, src);
-            break;
-        }
-        }
-        if (!key.empty()) {
-            cache_ = f;
-            cache_key_ = key;
-        }
-        return f;
+        return driver_.render(rq, passes_, "|subsample=" + std::to_string(rq.splat_subsample));
     }
 
   private:
-    std::optional<frame> cache_;
-    std::string cache_key_;
+    frame_driver driver_;
+    cpu_passes passes_;
 };
 
 } // namespace

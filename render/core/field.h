@@ -1,8 +1,10 @@
 // field.h: a square N x N grid of samples, row-major a[j][i] (row = y), the
-// storage shared by every pass of the model (MODEL.md section 1).
+// storage shared by every pass of the model (MODEL.md section 1), and the
+// RGB8 image that the tone maps and the scene view hand out.
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace pond {
@@ -25,5 +27,11 @@ template <class T> struct basic_field {
 
 using field = basic_field<float>;
 using field_d = basic_field<double>;
+
+struct rgb8_image {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgb; // rows top to bottom
+    bool empty() const { return rgb.empty(); }
+};
 
 } // namespace pond

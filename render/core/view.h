@@ -22,9 +22,16 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pond {
+
+// The views of a frame: its caustics (E), its heightfield (h), and the scene
+// view traced here (render/output.h encodes each).
+enum class view { caustics, height, scene };
+bool parse_view(std::string_view s, view& out); // "caustics" | "height" | "scene"
+std::string_view to_string(view v);
 
 struct view_size {
     int width = 512, height = 384;
@@ -34,12 +41,6 @@ inline constexpr int min_view_side = 16, max_view_side = 2048;
 // (the caller names its field in the message: view_size_error).
 std::optional<view_size> parse_view_size(const std::string& text);
 std::string view_size_error(const std::string& field, const std::string& got);
-
-struct rgb8_image {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> rgb; // rows top to bottom
-    bool empty() const { return rgb.empty(); }
-};
 
 // Everything the tracer needs besides the two fields; the GL pass takes the
 // same numbers as uniforms.

@@ -1,10 +1,12 @@
-// gl_backend.cpp: the GL backend (gl_backend.h). One frame: make the plan on
-// the host, run its passes in order (passes/), time each under the plan's
-// name, read E back (or tone map on the GPU and read RGB8 back), and keep a
-// flat pond's frame until something it depends on changes.
+// gl_backend.cpp: the GL backend (gl_backend.h). The frame driver
+// (core/frame_driver.h) makes the plan, keeps a flat pond's frame and times
+// each pass; here each pass runs on the GPU (passes/), then E is read back (or
+// tone mapped on the GPU and read back as RGB8), and a kept frame's E is
+// copied on the GPU so that a new display needs no passes.
 #include "gl_backend.h"
 
 #include "context.h"
+#include "core/frame_driver.h"
 #include "core/methods.h"
 #include "core/pattern.h"
 #include "passes/passes.h"
@@ -20,54 +22,36 @@ namespace pond {
 
 namespace {
 
-// What a flat frame depends on: the scene without its clock and impulses
-// (the same key as the CPU backend's).
-std::string flat_key(const scene& s) {
-    scene k = s;
-    k.time = 0;
-    k.impulses.clear();
-    k.camera = {}; // the scene view's camera changes no caustic
-    return to_json(k).dump();
-}
-
 std::string display_key(const display_desc& d) {
     return std::to_string(d.exposure) + "|" + std::to_string(d.gamma) + "|" +
            (d.stretch ? "1" : "0");
 }
 
 // The tone map's parameters for a display; with `stretch`, the p1 and p99
-// percentiles of E taken on the host, as tonemap_caustics() takes them.
-gl::tonemap_params tonemap_params_for(const display_desc& d, double e_flat, const field* e_host) {
+// percentiles of E taken on the host (tone_window_for, as tonemap_caustics does).
+gl::tonemap_params tonemap_params_for(const display_desc& d, double e_flat, const field& e_host) {
+    const tone_window w = tone_window_for(e_host, e_flat, d);
     gl::tonemap_params p;
     p.e_flat = e_flat;
     p.exposure = d.exposure;
     p.gamma = d.gamma;
-    if (d.stretch && e_host && !e_host->empty()) {
-        const float inv = static_cast<float>(1.0 / (e_flat > 0 ? e_flat : 1.0));
-        std::vector<float> v(e_host->v);
-        auto at = [&](double q) {
-            auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-            std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-            return v[k] * inv;
-        };
-        float p1 = at(0.01), p99 = at(0.99);
-        if (p99 > p1) p.lo = p1, p.span = 0.5f * (p99 - p1);
-    }
+    p.lo = w.lo, p.span = w.span;
     return p;
 }
 
 } // namespace
 
-struct gl_backend::impl {
+// The GL passes of one frame (frame_driver.h), on the backend's context.
+struct gl_backend::impl final : frame_passes {
     gl::egl_context ctx;
     gl::gl_resources res;
     bool timer_queries = false;
     bool float_atomics = false;
     std::string pattern_key; // what r.pattern holds; empty: nothing cached
 
-    // A flat pond's frame, its E on the GPU, and its last tone-mapped image.
-    std::optional<frame> flat_frame;
-    std::string flat_frame_key;
+    frame_driver driver;
+    // A flat pond's E on the GPU (the driver keeps its frame), and its last
+    // tone-mapped image.
     gl::buffer flat_e;
     std::vector<std::uint8_t> flat_rgb;
     std::string flat_rgb_key;
@@ -77,6 +61,16 @@ struct gl_backend::impl {
     std::uint64_t serial = 0, resident = 0;
     gl::texture view_h, view_floor;
     gl::buffer view_e, view_out;
+
+    // This call's output: E as floats, or (rgb set) RGB8 tone-mapped with d.
+    const display_desc* d = nullptr;
+    std::vector<std::uint8_t>* rgb = nullptr;
+    // The frame in the making: its inputs, its pass clock, what is on the GPU.
+    std::optional<method_inputs> host;
+    std::optional<gl::frame_inputs> in;
+    std::optional<gl::pass_timer> timer;
+    bool h_ready = false;
+    std::optional<exact_window> window;
 
     impl() {
         timer_queries = !ctx.software() && gl::has_gl_extension("GL_ARB_timer_query");
@@ -111,11 +105,27 @@ struct gl_backend::impl {
     long fail_after = -1, frames_run = 0;
     bool host_heightfield = false; // sum h on the CPU and upload it (POND_GL_HEIGHTFIELD)
 
-    frame run(const render_request& rq, const display_desc* d, std::vector<std::uint8_t>* rgb);
+    frame run_frame(const render_request& rq, const display_desc* d, std::vector<std::uint8_t>* rgb);
     void upload_pattern(const render_request& rq, const scene& s);
     void tonemap_and_read(int n, double e_flat, const display_desc& d, const gl::buffer& e,
-                          const field* e_host, gl::pass_timer& t,
-                          std::vector<std::uint8_t>& rgb);
+                          const field& e_host, gl::pass_timer& t, std::vector<std::uint8_t>& rgb);
+    void zero_h(int n); // a flat pond has no heightfield pass
+
+    // frame_passes
+    void check(const scene& s) override {
+        if (s.meth == method::reference)
+            throw std::runtime_error("method reference runs on the CPU backend only");
+    }
+    void begin(frame_job& j) override;
+    void run(const std::string& pass, frame_job& j) override;
+    void end(frame_job& j) override;
+    void start(const std::string& pass) override { timer->begin(pass); }
+    void stop() override { timer->end(); }
+    std::vector<pass_time> times() override {
+        std::vector<pass_time> out;
+        for (auto& [name, ms] : timer->collect()) out.push_back({name, ms});
+        return out;
+    }
 };
 
 void gl_backend::impl::upload_pattern(const render_request& rq, const scene& s) {
@@ -131,7 +141,7 @@ void gl_backend::impl::upload_pattern(const render_request& rq, const scene& s) 
 }
 
 void gl_backend::impl::tonemap_and_read(int n, double e_flat, const display_desc& d,
-                                        const gl::buffer& e, const field* e_host,
+                                        const gl::buffer& e, const field& e_host,
                                         gl::pass_timer& t, std::vector<std::uint8_t>& rgb) {
     gl::tonemap_params p = tonemap_params_for(d, e_flat, e_host);
     t.begin("tonemap");
@@ -143,170 +153,133 @@ void gl_backend::impl::tonemap_and_read(int n, double e_flat, const display_desc
     t.end();
 }
 
-frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
-                            std::vector<std::uint8_t>* rgb) {
+void gl_backend::impl::zero_h(int n) {
+    std::vector<float> zero(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0.0f);
+    res.h.upload_r32f(zero.data());
+    h_ready = true;
+}
+
+frame gl_backend::impl::run_frame(const render_request& rq, const display_desc* dd,
+                                  std::vector<std::uint8_t>* out_rgb) {
     if (fail_after >= 0 && frames_run >= fail_after)
         throw std::runtime_error("gl: the context is lost (fault switch POND_GL_FAIL_AFTER=" +
                                  std::to_string(fail_after) + ")");
     ++frames_run;
     ctx.make_current();
-    scene s = rq.s;
-    if (rq.heightfield) s.grid = rq.heightfield->n;
-    if (s.grid < 1) throw std::invalid_argument("grid: must be >= 1");
-    if (s.meth == method::reference)
-        throw std::runtime_error("method reference runs on the CPU backend only");
-
-    wave_sources src;
-    if (!rq.heightfield) src = collect_wave_sources(s);
-    frame f;
-    double bound = -1; // |h| bound of a given heightfield, as the CPU backend takes it
-    if (rq.heightfield)
-        for (float x : rq.heightfield->v) bound = std::max(bound, static_cast<double>(std::fabs(x)));
-    f.plan = make_plan(s, src, rq.heightfield != nullptr, bound);
-    if (res.half_targets) f.stats["gl_targets"] = "rgba16f";
-    if (rq.pattern) f.plan.light_pattern = s.effects.light_pattern;
-    const int n = s.grid;
-    const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
-    gl::pass_timer t(timer_queries);
-
-    std::string key;
-    if (f.plan.flat && !rq.pattern) {
-        key = flat_key(s);
-        if (flat_frame && flat_frame_key == key) {
-            frame out = *flat_frame;
-            out.plan = f.plan;
-            out.reused = true;
-            out.times.clear();
-            if (rgb) {
-                std::string dk = display_key(*d);
-                if (dk != flat_rgb_key) {
-                    tonemap_and_read(n, out.e_flat, *d, flat_e, &out.e, t, flat_rgb);
-                    flat_rgb_key = dk;
-                    for (auto& [name, ms] : t.collect()) out.times.push_back({name, ms});
-                }
-                *rgb = flat_rgb;
-                out.e = field();
-                out.h = field();
-            }
-            return out;
+    d = dd, rgb = out_rgb;
+    frame f = driver.render(rq, *this);
+    if (!rgb) return f;
+    if (f.reused) { // the kept frame's E is in flat_e; tone map it again for a new display
+        const std::string dk = display_key(*d);
+        if (dk != flat_rgb_key) {
+            gl::pass_timer t(timer_queries);
+            tonemap_and_read(f.plan.grid, f.e_flat, *d, flat_e, f.e, t, flat_rgb);
+            flat_rgb_key = dk;
+            for (auto& [name, ms] : t.collect()) f.times.push_back({name, ms});
         }
+        *rgb = flat_rgb;
     }
+    f.e = field();
+    f.h = field();
+    return f;
+}
 
-    resident = 0; // the passes below overwrite res.e and res.h
+void gl_backend::impl::begin(frame_job& j) {
+    const scene& s = j.s;
+    frame& f = j.f;
+    if (res.half_targets) f.stats["gl_targets"] = "rgba16f";
+    resident = 0; // the passes overwrite res.e and res.h
+    const int n = s.grid;
     const double delta = s.width / n;
     const flat_surface fl = flat(s);
     f.e_flat = fl.e_flat;
     static const field empty_field;
     static const surface_terms empty_st;
-    method_inputs host{s,  rq.heightfield ? *rq.heightfield : empty_field,
-                       empty_st, empty_field, fl, f.plan.lobe, delta, f.plan.absorption,
-                       f.plan.normalise_footprints};
-    gl::frame_inputs in{s, f.plan, src, fl, n, delta, host};
-
+    host.emplace(method_inputs{s, j.rq.heightfield ? *j.rq.heightfield : empty_field, empty_st, empty_field, fl,
+                               f.plan.lobe, delta, f.plan.absorption, f.plan.normalise_footprints});
+    in.emplace(gl::frame_inputs{s, f.plan, j.src, fl, n, delta, *host});
+    timer.emplace(timer_queries);
     res.h.ensure(n, GL_R32F);
     res.surface.ensure(n, res.half_targets ? GL_RGBA16F : GL_RGBA32F);
-    res.e.ensure(cells * sizeof(float));
-    bool h_ready = false, pattern_ready = false;
-    std::optional<exact_window> window;
-    auto zero_h = [&] { // a flat pond has no heightfield pass
-        std::vector<float> zero(cells, 0.0f);
-        res.h.upload_r32f(zero.data());
-        h_ready = true;
-    };
+    res.e.ensure(static_cast<std::size_t>(n) * static_cast<std::size_t>(n) * sizeof(float));
+    h_ready = false;
+    window.reset();
+}
 
-    for (const pass_desc& pass : f.plan.passes) {
-        const std::string& name = pass.name;
-        if (name == "heightfield") {
-            t.begin(name);
-            heightfield_work work;
-            if (rq.heightfield) {
-                res.h.upload_r32f(rq.heightfield->v.data());
-            } else if (host_heightfield) {
-                field h = compute_heightfield(s, src, heightfield_precision::float32, &work);
-                res.h.upload_r32f(h.v.data());
-            } else {
-                gl::run_heightfield(res, in);
-            }
-            t.end();
-            h_ready = true;
-            if (!rq.heightfield && !host_heightfield) // counted on the host, outside the pass's time
-                work = {static_cast<double>(src.reaching) * n * n, heightfield_terms(s, src)};
-            if (!rq.heightfield)
-                f.stats["heightfield"] = {{"source_cells", work.source_cells},
-                                          {"evaluated", work.evaluated},
-                                          {"precision", "float32"},
-                                          {"simd", host_heightfield ? std::string("host ") + heightfield_simd()
-                                                                    : std::string("shader")}};
-        } else if (name == "pattern") {
-            t.begin(name);
-            upload_pattern(rq, s);
-            t.end();
-            pattern_ready = true;
-        } else if (name == "surface") {
-            if (!h_ready) zero_h();
-            if (f.plan.light_pattern && !pattern_ready) { // a pattern the plan did not list
-                t.begin("pattern");
-                upload_pattern(rq, s);
-                t.end();
-                pattern_ready = true;
-            }
-            t.begin(name);
-            gl::run_surface(res, in);
-            t.end();
-        } else if (name == "exact.normalise" || name == "exact") {
-            if (!float_atomics)
-                throw std::runtime_error(
-                    "gl: exact needs GL_NV_shader_atomic_float, which this driver lacks");
-            t.begin(name);
-            if (!window) window = gl::exact_window_gl(res, in);
-            if (name == "exact") gl::run_exact(res, in, *window);
-            else gl::run_exact_normalise(res, in, *window);
-            t.end();
-            if (name == "exact")
-                f.stats["exact_window"] = {{"gl_pass", res.exact_gather ? "gather" : "deposit"},
-                                           {"radius_cells", window->radius},
-                                           {"lobe_radius_m", window->lobe_radius},
-                                           {"max_displacement_m", window->max_displacement}};
-        } else if (name == "splat.deposit") {
-            if (!float_atomics)
-                throw std::runtime_error(
-                    "gl: splat needs GL_NV_shader_atomic_float, which this driver lacks");
-            t.begin(name);
-            gl::run_splat_deposit(res, in, f.plan.has("splat.blur"));
-            t.end();
-        } else if (name == "splat.blur") {
-            t.begin(name);
-            gl::run_splat_blur(res, in);
-            t.end();
-        } else if (name == "paper.convolve") {
-            t.begin(name);
-            gl::run_paper(res, in);
-            t.end();
-        } else if (name == "paper8") {
-            t.begin(name);
-            if (!h_ready) zero_h();
-            if (f.plan.light_pattern && !pattern_ready) upload_pattern(rq, s);
-            const paper8_tables tables = make_paper8_tables(host, src);
-            gl::run_paper8(res, in, tables);
-            t.end();
-            f.stats["paper8"] = {{"h_bound", tables.h_bound},
-                                 {"g_bound", tables.g_bound},
-                                 {"f_bound", tables.f_bound},
-                                 {"e_bound", tables.e_bound}};
-        } else if (name == "reference") {
-            throw std::runtime_error("method reference runs on the CPU backend only");
+void gl_backend::impl::run(const std::string& name, frame_job& j) {
+    const render_request& rq = j.rq;
+    const scene& s = j.s;
+    frame& f = j.f;
+    const int n = s.grid;
+    if (name == "heightfield") {
+        heightfield_work work;
+        if (rq.heightfield) {
+            res.h.upload_r32f(rq.heightfield->v.data());
+        } else if (host_heightfield) {
+            field h = compute_heightfield(s, j.src, heightfield_precision::float32, &work);
+            res.h.upload_r32f(h.v.data());
         } else {
-            throw std::logic_error("gl: the plan's pass '" + name + "' has no GL implementation");
+            gl::run_heightfield(res, *in);
         }
+        h_ready = true;
+        if (rq.heightfield) return;
+        if (!host_heightfield) // counted on the host
+            work = {static_cast<double>(j.src.reaching) * n * n, heightfield_terms(s, j.src)};
+        f.stats["heightfield"] = {{"source_cells", work.source_cells},
+                                  {"evaluated", work.evaluated},
+                                  {"precision", "float32"},
+                                  {"simd", host_heightfield ? std::string("host ") + heightfield_simd()
+                                                            : std::string("shader")}};
+    } else if (name == "pattern") {
+        upload_pattern(rq, s);
+    } else if (name == "surface") {
+        if (!h_ready) zero_h(n);
+        gl::run_surface(res, *in);
+    } else if (name == "exact.normalise" || name == "exact") {
+        if (!float_atomics)
+            throw std::runtime_error("gl: exact needs GL_NV_shader_atomic_float, which this driver lacks");
+        if (!window) window = gl::exact_window_gl(res, *in);
+        if (name == "exact.normalise") {
+            gl::run_exact_normalise(res, *in, *window);
+            return;
+        }
+        gl::run_exact(res, *in, *window);
+        f.stats["exact_window"] = {{"gl_pass", res.exact_gather ? "gather" : "deposit"},
+                                   {"radius_cells", window->radius},
+                                   {"lobe_radius_m", window->lobe_radius},
+                                   {"max_displacement_m", window->max_displacement}};
+    } else if (name == "splat.deposit") {
+        if (!float_atomics)
+            throw std::runtime_error("gl: splat needs GL_NV_shader_atomic_float, which this driver lacks");
+        gl::run_splat_deposit(res, *in, f.plan.has("splat.blur"));
+    } else if (name == "splat.blur") {
+        gl::run_splat_blur(res, *in);
+    } else if (name == "paper.convolve") {
+        gl::run_paper(res, *in);
+    } else if (name == "paper8") {
+        if (!h_ready) zero_h(n);
+        const paper8_tables tables = make_paper8_tables(*host, j.src);
+        gl::run_paper8(res, *in, tables);
+        f.stats["paper8"] = {{"h_bound", tables.h_bound},
+                             {"g_bound", tables.g_bound},
+                             {"f_bound", tables.f_bound},
+                             {"e_bound", tables.e_bound}};
+    } else {
+        throw std::logic_error("gl: the plan's pass '" + name + "' has no GL implementation");
     }
+}
+
+void gl_backend::impl::end(frame_job& j) {
+    frame& f = j.f;
+    const int n = j.s.grid;
+    const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
     gl::check_gl("the frame's passes");
     f.serial = ++serial;
     resident = h_ready ? f.serial : 0;
 
-    // A flat frame is kept whole (E on the host and on the GPU) for reuse.
-    const bool read_e = !rgb || !key.empty() || d->stretch;
-    if (read_e) {
-        t.begin("readback");
+    // A kept frame is kept whole (E on the host and on the GPU) for reuse.
+    if (!rgb || j.kept || d->stretch) {
+        timer->begin("readback");
         f.e = field(n);
         res.e.read(f.e.v.data(), cells * sizeof(float));
         if (!rgb) {
@@ -315,32 +288,22 @@ frame gl_backend::impl::run(const render_request& rq, const display_desc* d,
             glPixelStorei(GL_PACK_ALIGNMENT, 4);
             glGetTexImage(GL_TEXTURE_2D, 0, GL_RED, GL_FLOAT, f.h.v.data());
         }
-        t.end();
+        timer->end();
     }
-    if (rgb) tonemap_and_read(n, f.e_flat, *d, res.e, &f.e, t, *rgb);
+    if (rgb) tonemap_and_read(n, f.e_flat, *d, res.e, f.e, *timer, *rgb);
     gl::check_gl("the frame's read back");
-    for (auto& [name, ms] : t.collect()) f.times.push_back({name, ms});
-
-    if (!key.empty()) {
-        if (f.h.empty()) f.h = field(n, 0.0f);
-        flat_e.ensure(cells * sizeof(float));
-        glBindBuffer(GL_COPY_READ_BUFFER, res.e.id());
-        glBindBuffer(GL_COPY_WRITE_BUFFER, flat_e.id());
-        glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0,
-                            static_cast<GLsizeiptr>(cells * sizeof(float)));
-        flat_frame = f;
-        flat_frame_key = key;
-        flat_rgb_key.clear();
-        if (rgb) {
-            flat_rgb = *rgb;
-            flat_rgb_key = display_key(*d);
-        }
-    }
+    if (!j.kept) return;
+    if (f.h.empty()) f.h = field(n, 0.0f);
+    flat_e.ensure(cells * sizeof(float));
+    glBindBuffer(GL_COPY_READ_BUFFER, res.e.id());
+    glBindBuffer(GL_COPY_WRITE_BUFFER, flat_e.id());
+    glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0,
+                        static_cast<GLsizeiptr>(cells * sizeof(float)));
+    flat_rgb_key.clear();
     if (rgb) {
-        f.e = field();
-        f.h = field();
+        flat_rgb = *rgb;
+        flat_rgb_key = display_key(*d);
     }
-    return f;
 }
 
 gl_backend::gl_backend() : impl_(std::make_unique<impl>()) {}
@@ -355,11 +318,11 @@ gl_backend::~gl_backend() {
 
 std::string gl_backend::renderer() const { return impl_->ctx.renderer(); }
 
-frame gl_backend::render(const render_request& rq) { return impl_->run(rq, nullptr, nullptr); }
+frame gl_backend::render(const render_request& rq) { return impl_->run_frame(rq, nullptr, nullptr); }
 
 frame gl_backend::render_rgb8(const render_request& rq, const display_desc& d,
                               std::vector<std::uint8_t>& rgb) {
-    return impl_->run(rq, &d, &rgb);
+    return impl_->run_frame(rq, &d, &rgb);
 }
 
 rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const camera_desc& c,
@@ -385,7 +348,7 @@ rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const c
     }
     const int n = h->n();
     const view_setup v = make_view_setup(s, c, f.h.empty() ? h_host : f.h, size);
-    gl::tonemap_params p = tonemap_params_for(d, f.e_flat, &f.e);
+    gl::tonemap_params p = tonemap_params_for(d, f.e_flat, f.e);
     gl::run_tonemap(m.res, n, p, *e);
     gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_floor, m.view_out);
     std::vector<std::uint32_t> rgba(static_cast<std::size_t>(v.width) * v.height);

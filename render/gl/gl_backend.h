@@ -1,14 +1,16 @@
 // gl_backend.h: the OpenGL backend. It renders every method but `reference`
 // with compute passes on an EGL context that needs no window (a GPU through
 // EGL_EXT_platform_device, else Mesa's surfaceless llvmpipe), runs exactly the
-// passes of make_plan(), and times each under the plan's name.
+// passes of make_plan() under the frame driver (core/frame_driver.h), and
+// times each under the plan's name. Front ends reach it only through the
+// backend interface (core/backend.h) from render/select.h; this header is for
+// render/select.cpp and the GL backend's own tests.
 //
 // Usage (on the thread that will render; the context is bound to it):
-//   auto b = pond::make_gl_backend();          // throws std::runtime_error
+//   std::unique_ptr<pond::backend> b = pond::make_gl_backend(); // throws std::runtime_error
 //   pond::frame f = b->render(rq);             // E read back as floats
-//   auto* gl = dynamic_cast<pond::gl_backend*>(b.get());
 //   std::vector<std::uint8_t> rgb;
-//   gl->render_rgb8(rq, display, rgb);         // tone-mapped on the GPU
+//   b->render_rgb8(rq, display, rgb);          // tone-mapped on the GPU
 //
 // Environment: POND_EGL_DEVICE=N picks EGL device N (see list_egl_devices());
 // POND_GL_FAIL=1 makes make_gl_backend throw, POND_GL_FAIL_AFTER=N makes every
@@ -16,8 +18,6 @@
 #pragma once
 
 #include "core/backend.h"
-#include "core/view.h"
-#include "io/image.h"
 
 #include <cstdint>
 #include <memory>
@@ -35,18 +35,17 @@ class gl_backend : public backend {
     std::string renderer() const override; // GL_RENDERER, OpenGL GL_VERSION
     frame render(const render_request& rq) override;
 
-    // The fast path for PNG output: the frame tone-mapped on the GPU exactly
-    // as tonemap_caustics() does it, read back as RGB8 (rows top to bottom).
+    // The frame tone-mapped on the GPU exactly as tonemap_caustics() does it
+    // (the same core/tonemap.h table), read back as RGB8 (rows top to bottom).
     // The returned frame carries plan, times and stats; its e and h are empty
     // (unless d.stretch, which needs E on the host for its percentiles).
     frame render_rgb8(const render_request& rq, const display_desc& d,
-                      std::vector<std::uint8_t>& rgb);
+                      std::vector<std::uint8_t>& rgb) override;
 
-    // The scene view (core/view.h) of f, a frame of scene s: the scene_view
-    // pass over f's E and h, read on the GPU when f is this backend's latest
-    // frame, uploaded from f otherwise.
+    // The scene_view pass over f's E and h, read on the GPU when f is this
+    // backend's latest frame, uploaded from f otherwise.
     rgb8_image render_scene_view(const frame& f, const scene& s, const camera_desc& c, view_size size,
-                                 const display_desc& d);
+                                 const display_desc& d) override;
 
   private:
     struct impl;

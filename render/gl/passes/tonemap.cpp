@@ -1,41 +1,22 @@
-// tonemap.cpp: runs tonemap.glsl over an E buffer into the packed RGB8 buffer.
-// The ramp table is built here the way render/io/tonemap.cpp builds its own
-// (that one is private to pond_io; see docs/gl.md for the change asked).
+// tonemap.cpp: runs tonemap.glsl over an E buffer into the packed RGB8
+// buffer, through the CPU's own ramp table (core/tonemap.h: tone_ramp), so
+// the GPU's bytes are tonemap_caustics()'s.
 #include "passes.h"
 
+#include "core/tonemap.h"
+
 #include <algorithm>
-#include <array>
-#include <cmath>
 
 namespace pond::gl {
 
 namespace {
-constexpr int table_size = 4096;
-constexpr float table_vmax = 16.0f;
-
-std::array<float, 3> ramp(float x) {
-    constexpr float stops[3][3] = {{8, 38, 58}, {40, 150, 170}, {235, 255, 250}};
-    constexpr float mid = 0.6f;
-    x = std::clamp(x, 0.0f, 1.0f);
-    const float* a = x < mid ? stops[0] : stops[1];
-    const float* b = x < mid ? stops[1] : stops[2];
-    float t = x < mid ? x / mid : (x - mid) / (1 - mid);
-    return {a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t};
-}
-
-std::uint32_t byte(float c) { return static_cast<std::uint8_t>(std::clamp(c + 0.5f, 0.0f, 255.0f)); }
-
-std::vector<std::uint32_t> ramp_table(double exposure, double gamma) {
-    constexpr double ln2 = 0.69314718055994531;
-    std::vector<std::uint32_t> t(table_size);
-    for (int k = 0; k < table_size; ++k) {
-        double sk = static_cast<double>(k) / (table_size - 1);
-        double v = table_vmax * sk * sk;
-        double x = std::pow(1.0 - std::exp(-ln2 * exposure * v), 1.0 / gamma);
-        auto c = ramp(static_cast<float>(x));
-        t[static_cast<std::size_t>(k)] = byte(c[0]) | (byte(c[1]) << 8) | (byte(c[2]) << 16);
-    }
-    return t;
+// tone_ramp() packed one entry per uint, 0x00bbggrr, as tonemap.glsl reads it.
+std::vector<std::uint32_t> packed_ramp(double exposure, double gamma) {
+    const tone_table& t = tone_ramp(exposure, gamma);
+    std::vector<std::uint32_t> out(t.size());
+    for (std::size_t k = 0; k < t.size(); ++k)
+        out[k] = std::uint32_t{t[k][0]} | (std::uint32_t{t[k][1]} << 8) | (std::uint32_t{t[k][2]} << 16);
+    return out;
 }
 } // namespace
 
@@ -43,7 +24,7 @@ void run_tonemap(gl_resources& r, int n, const tonemap_params& p, const buffer& 
     const int count = n * n;
     const int groups4 = (count + 3) / 4;
     if (p.exposure != r.table_exposure || p.gamma != r.table_gamma) {
-        std::vector<std::uint32_t> t = ramp_table(p.exposure, p.gamma);
+        std::vector<std::uint32_t> t = packed_ramp(p.exposure, p.gamma);
         r.tone_table.upload(t.data(), t.size() * sizeof(std::uint32_t));
         r.table_exposure = p.exposure;
         r.table_gamma = p.gamma;
@@ -51,12 +32,12 @@ void run_tonemap(gl_resources& r, int n, const tonemap_params& p, const buffer& 
     r.rgb.ensure(static_cast<std::size_t>(groups4) * 12);
     const program& prog = r.programs.get("tonemap");
     prog.use();
-    const float inv = static_cast<float>(1.0 / (p.e_flat > 0 ? p.e_flat : 1.0));
+    const float inv = static_cast<float>(1.0 / display_norm(p.e_flat));
     const float span = static_cast<float>(p.span), lo = static_cast<float>(p.lo);
     prog.set("count", count);
-    prog.set("scale", inv / span / table_vmax);
-    prog.set("offset", lo / span / table_vmax);
-    prog.set("table_size", table_size);
+    prog.set("scale", inv / span / tone_table_vmax);
+    prog.set("offset", lo / span / tone_table_vmax);
+    prog.set("table_size", tone_table_size);
     e.bind(GL_SHADER_STORAGE_BUFFER, 0);
     r.rgb.bind(GL_SHADER_STORAGE_BUFFER, 1);
     r.tone_table.bind(GL_SHADER_STORAGE_BUFFER, 2);

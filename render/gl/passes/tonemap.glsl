@@ -1,6 +1,8 @@
 // tonemap.glsl: v = E / E_flat onto the water-tinted 8-bit ramp exactly as
-// render/io/tonemap.cpp's tonemap_caustics() does it: through the same
-// 4096-entry table over s = sqrt(v / v_max), four pixels per invocation packed
+// render/core/tonemap.cpp's tonemap_caustics() does it: through the same
+// 4096-entry table over s = sqrt(v / v_max) (tone_ramp(), uploaded by
+// tonemap.cpp; pixel() is the twin of tonemap_caustics' loop: change both),
+// four pixels per invocation packed
 // as twelve bytes, so the read back is already the RGB8 image.
 layout(local_size_x = 64) in;
 

@@ -1,0 +1,28 @@
+// output.h: a frame's view to bytes, the one encoder that the CLI and the
+// server share, so that a REST render and `pond render` of the same scene are
+// the same bytes. It joins the renderer (core/backend.h: frames, core/view.h:
+// views) to the encoders (io/image.h), which know no renderer.
+#pragma once
+
+#include "core/backend.h"
+#include "io/image.h"
+
+#include <string>
+
+namespace pond {
+
+// caustics: E (png: tone-mapped; png16: round(v 16384); npy: W/m^2).
+// height: h (png: grey-blue ramp over +-max|h|; png16: round((h/max|h| + 1) 32767.5); npy: m).
+// scene: needs the scene and a camera: render_scene_view() (scene_view.h)
+// then encode_image(); encode_view throws io_error for it.
+std::string encode_view(const frame& f, view v, format fmt, const display_desc& d = {});
+
+// A scene view image to bytes: png only (an 8-bit colour image); png16 and
+// npy throw io_error naming the format.
+std::string encode_image(const rgb8_image& img, format fmt);
+
+// Checks that a view can be written in a format: the scene view only as png.
+// Returns an empty string when it can, else the reason ("format: ...").
+std::string view_format_error(view v, format fmt);
+
+} // namespace pond

@@ -320,55 +320,43 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
     const field& flux = flux_in ? *flux_in : in.st.flux;
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
 
-    const int chunks = std::min(n, worker_count());
-    std::vector<field> acc(static_cast<std::size_t>(chunks));
-    parallel_for(chunks, [&](int c0, int c1) {
-        for (int c = c0; c < c1; ++c) {
-            field& out = acc[static_cast<std::size_t>(c)];
-            out = field(n, 0.0f);
-            const int j_begin = static_cast<int>(static_cast<long long>(n) * c / chunks);
-            const int j_end = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-            for (int j = j_begin; j < j_end; ++j)
-                for (int i = 0; i < n; ++i) {
-                    const float f = flux.at(i, j);
-                    if (f <= 0) continue;
-                    const float h = in.h.at(i, j);
-                    const float lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j), lz = in.st.ltz.at(i, j);
-                    const cone_box b = cell_cone_box(in, i, j, half);
-                    const bool bounded = b.bounded;
-                    const int q0 = b.q0, q1 = b.q1, k0 = b.k0, k1 = b.k1;
-                    const float fa = f * area;
-                    const float xsf = (i + 0.5f) * delta, ysf = (j + 0.5f) * delta;
-                    for (int kq = k0; kq <= k1; ++kq) {
-                        const float py = (kq + 0.5f) * delta - ysf;
-                        float* row = out.row(kq);
-                        if (!bounded) {
-                            // A cone reaching the horizon covers the whole pond, most of it
-                            // at zero weight: test before evaluating.
-                            for (int q = q0; q <= q1; ++q) {
-                                float r2;
-                                float w = kk.weight_if_any((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
-                                if (w > 0) row[q] += fa * w * (eps > 0 ? exp_neg(eps * std::sqrt(r2)) : 1.0f);
-                            }
-                        } else if (eps > 0)
-                            for (int q = q0; q <= q1; ++q) {
-                                float r2;
-                                float w = kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
-                                row[q] += fa * w * exp_neg(eps * std::sqrt(r2));
-                            }
-                        else
-                            for (int q = q0; q <= q1; ++q) {
-                                float r2;
-                                row[q] += fa * kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
-                            }
-                    }
+    return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
+        for (int j = j_begin; j < j_end; ++j)
+            for (int i = 0; i < n; ++i) {
+                const float f = flux.at(i, j);
+                if (f <= 0) continue;
+                const float h = in.h.at(i, j);
+                const float lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j), lz = in.st.ltz.at(i, j);
+                const cone_box b = cell_cone_box(in, i, j, half);
+                const bool bounded = b.bounded;
+                const int q0 = b.q0, q1 = b.q1, k0 = b.k0, k1 = b.k1;
+                const float fa = f * area;
+                const float xsf = (i + 0.5f) * delta, ysf = (j + 0.5f) * delta;
+                for (int kq = k0; kq <= k1; ++kq) {
+                    const float py = (kq + 0.5f) * delta - ysf;
+                    float* row = out.row(kq);
+                    if (!bounded) {
+                        // A cone reaching the horizon covers the whole pond, most of it
+                        // at zero weight: test before evaluating.
+                        for (int q = q0; q <= q1; ++q) {
+                            float r2;
+                            float w = kk.weight_if_any((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                            if (w > 0) row[q] += fa * w * (eps > 0 ? exp_neg(eps * std::sqrt(r2)) : 1.0f);
+                        }
+                    } else if (eps > 0)
+                        for (int q = q0; q <= q1; ++q) {
+                            float r2;
+                            float w = kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                            row[q] += fa * w * exp_neg(eps * std::sqrt(r2));
+                        }
+                    else
+                        for (int q = q0; q <= q1; ++q) {
+                            float r2;
+                            row[q] += fa * kk.weight((q + 0.5f) * delta - xsf, py, h, lx, ly, lz, r2);
+                        }
                 }
-        }
+            }
     });
-    field e = std::move(acc[0]);
-    for (int c = 1; c < chunks; ++c)
-        for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += acc[static_cast<std::size_t>(c)].v[k];
-    return e;
 }
 
 } // namespace pond

@@ -88,12 +88,7 @@ cell_terms surface_cell(const scene& s, const vec3& li, const field& h, const fi
 
 surface_terms compute_surface(const scene& s, const field& h, const field& pattern) {
     const int n = h.n;
-    surface_terms st;
-    st.n = n;
-    st.flux = field(n);
-    st.ltx = field(n);
-    st.lty = field(n);
-    st.ltz = field(n);
+    surface_terms st = surface_terms::of_size(n);
     vec3 li = light_direction(s.light);
     parallel_for(n, [&](int j0, int j1) {
         for (int j = j0; j < j1; ++j)

@@ -51,6 +51,8 @@ struct surface_terms {
     int n = 0;
     field flux;              // F, W/m^2 of horizontal area
     field ltx, lty, ltz;     // refracted direction, unit
+    // Every field n x n and zero, to be filled.
+    static surface_terms of_size(int n) { return {n, field(n), field(n), field(n), field(n)}; }
 };
 
 // Evaluates normals (numpy.gradient convention), refraction, Fresnel and F

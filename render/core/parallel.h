@@ -4,12 +4,38 @@
 // chunk too.
 #pragma once
 
+#include "field.h"
+
+#include <algorithm>
 #include <functional>
+#include <utility>
+#include <vector>
 
 namespace pond {
 
 // Calls body(begin, end) on disjoint ranges that cover [0, n).
 void parallel_for(int n, const std::function<void(int, int)>& body);
 int worker_count();
+
+// A field summed from deposits made in parallel: min(n, workers) chunks of
+// the rows [0, n), each calling rows(out, j_begin, j_end) into its own zeroed
+// n x n field (a deposit may land on any row), then the chunks added in
+// order, so that the sum is the same run to run for one worker count.
+template <class Rows> field sum_of_row_chunks(int n, const Rows& rows) {
+    const int chunks = std::min(n, worker_count());
+    std::vector<field> acc(static_cast<std::size_t>(chunks));
+    parallel_for(chunks, [&](int c0, int c1) {
+        for (int c = c0; c < c1; ++c) {
+            field& out = acc[static_cast<std::size_t>(c)];
+            out = field(n, 0.0f);
+            rows(out, static_cast<int>(static_cast<long long>(n) * c / chunks),
+                 static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks));
+        }
+    });
+    field e = std::move(acc[0]);
+    for (int c = 1; c < chunks; ++c)
+        for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += acc[static_cast<std::size_t>(c)].v[k];
+    return e;
+}
 
 } // namespace pond

@@ -52,49 +52,37 @@ field splat_deposit(const method_inputs& in, int subsample) {
     const float D = static_cast<float>(s.depth), half_cell = 0.5f * delta;
     const float eps = in.absorption ? static_cast<float>(s.extinction) : 0.0f;
     const int sub = std::max(1, subsample);
-    const int chunks = std::min(n, worker_count());
-    std::vector<field> acc(static_cast<std::size_t>(chunks));
-    parallel_for(chunks, [&](int c0, int c1) {
-        for (int c = c0; c < c1; ++c) {
-            field& out = acc[static_cast<std::size_t>(c)];
-            out = field(n, 0.0f);
-            int j_begin = static_cast<int>(static_cast<long long>(n) * c / chunks);
-            int j_end = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-            for (int j = j_begin; j < j_end; ++j)
-                for (int i = 0; i < n; ++i) {
-                    if (sub == 1) {
-                        float f = in.st.flux.at(i, j);
-                        if (f <= 0) continue;
-                        float column = std::max(D + in.h.at(i, j), half_cell);
-                        float t = column / -in.st.ltz.at(i, j);
-                        if (eps > 0) f *= std::exp(-eps * t);
-                        // E = deposit / delta^2 with deposit = F delta^2: the areas cancel.
-                        deposit(out, (i + 0.5f) * delta + t * in.st.ltx.at(i, j),
-                                (j + 0.5f) * delta + t * in.st.lty.at(i, j), f, inv_delta);
-                        continue;
-                    }
-                    for (int b = 0; b < sub; ++b)
-                        for (int a = 0; a < sub; ++a) {
-                            // Sub-cell point in cell coordinates (cell centres at integers).
-                            float u = i - 0.5f + (a + 0.5f) / sub, v = j - 0.5f + (b + 0.5f) / sub;
-                            float f = sample(in.st.flux, u, v) / static_cast<float>(sub * sub);
-                            if (f <= 0) continue;
-                            float lx = sample(in.st.ltx, u, v), ly = sample(in.st.lty, u, v), lz = sample(in.st.ltz, u, v);
-                            float len = std::sqrt(lx * lx + ly * ly + lz * lz);
-                            if (!(lz < 0) || !(len > 0)) continue;
-                            lx /= len, ly /= len, lz /= len;
-                            float column = std::max(D + sample(in.h, u, v), half_cell);
-                            float t = column / -lz;
-                            if (eps > 0) f *= std::exp(-eps * t);
-                            deposit(out, (u + 0.5f) * delta + t * lx, (v + 0.5f) * delta + t * ly, f, inv_delta);
-                        }
+    return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
+        for (int j = j_begin; j < j_end; ++j)
+            for (int i = 0; i < n; ++i) {
+                if (sub == 1) {
+                    float f = in.st.flux.at(i, j);
+                    if (f <= 0) continue;
+                    float column = std::max(D + in.h.at(i, j), half_cell);
+                    float t = column / -in.st.ltz.at(i, j);
+                    if (eps > 0) f *= std::exp(-eps * t);
+                    // E = deposit / delta^2 with deposit = F delta^2: the areas cancel.
+                    deposit(out, (i + 0.5f) * delta + t * in.st.ltx.at(i, j),
+                            (j + 0.5f) * delta + t * in.st.lty.at(i, j), f, inv_delta);
+                    continue;
                 }
-        }
+                for (int b = 0; b < sub; ++b)
+                    for (int a = 0; a < sub; ++a) {
+                        // Sub-cell point in cell coordinates (cell centres at integers).
+                        float u = i - 0.5f + (a + 0.5f) / sub, v = j - 0.5f + (b + 0.5f) / sub;
+                        float f = sample(in.st.flux, u, v) / static_cast<float>(sub * sub);
+                        if (f <= 0) continue;
+                        float lx = sample(in.st.ltx, u, v), ly = sample(in.st.lty, u, v), lz = sample(in.st.ltz, u, v);
+                        float len = std::sqrt(lx * lx + ly * ly + lz * lz);
+                        if (!(lz < 0) || !(len > 0)) continue;
+                        lx /= len, ly /= len, lz /= len;
+                        float column = std::max(D + sample(in.h, u, v), half_cell);
+                        float t = column / -lz;
+                        if (eps > 0) f *= std::exp(-eps * t);
+                        deposit(out, (u + 0.5f) * delta + t * lx, (v + 0.5f) * delta + t * ly, f, inv_delta);
+                    }
+            }
     });
-    field e = std::move(acc[0]);
-    for (int c = 1; c < chunks; ++c)
-        for (std::size_t k = 0; k < e.size(); ++k) e.v[k] += acc[static_cast<std::size_t>(c)].v[k];
-    return e;
 }
 
 std::vector<float> gaussian_taps(double sigma_cells, int max_radius) {

@@ -2,32 +2,23 @@
 // the GL pass does it (render/gl/passes/scene_view.glsl mirrors this file).
 #include "view.h"
 
+#include "names.h"
 #include "optics.h"
 #include "parallel.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <utility>
 
 namespace pond {
 
 namespace {
-constexpr std::pair<std::string_view, view> view_names[] = {
+constexpr enum_name<view> view_names[] = {
     {"caustics", view::caustics}, {"height", view::height}, {"scene", view::scene}};
 } // namespace
 
-bool parse_view(std::string_view s, view& out) {
-    for (const auto& [name, v] : view_names)
-        if (s == name) return out = v, true;
-    return false;
-}
-
-std::string_view to_string(view v) {
-    for (const auto& [name, w] : view_names)
-        if (v == w) return name;
-    return "?";
-}
+bool parse_view(std::string_view s, view& out) { return parse_name(view_names, s, out); }
+std::string_view to_string(view v) { return name_of(view_names, v); }
 
 std::optional<view_size> parse_view_size(const std::string& text) {
     int w = 0, h = 0;

@@ -63,12 +63,20 @@ class program_cache {
     std::map<std::string, program> programs_;
 };
 
-class texture {
+// What owns a GL name: one owner, never copied (the name is deleted once).
+class unique_name {
   public:
-    texture() = default;
+    unique_name(const unique_name&) = delete;
+    unique_name& operator=(const unique_name&) = delete;
+
+  protected:
+    unique_name() = default;
+    ~unique_name() = default;
+};
+
+class texture : unique_name {
+  public:
     ~texture() { reset(); }
-    texture(const texture&) = delete;
-    texture& operator=(const texture&) = delete;
     // (Re)allocates an n x n texture of `format` (GL_R32F, GL_RGBA32F, GL_RGBA8, ...).
     void ensure(int n, GLenum format);
     void reset();
@@ -85,12 +93,9 @@ class texture {
     GLenum format_ = 0;
 };
 
-class buffer {
+class buffer : unique_name {
   public:
-    buffer() = default;
     ~buffer() { reset(); }
-    buffer(const buffer&) = delete;
-    buffer& operator=(const buffer&) = delete;
     void ensure(std::size_t bytes); // grows only; contents undefined after growth
     void upload(const void* data, std::size_t bytes, GLenum target = GL_SHADER_STORAGE_BUFFER);
     void reset();

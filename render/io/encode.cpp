@@ -1,28 +1,19 @@
 // encode.cpp: the output formats and the 16-bit grey encodings (image.h).
 #include "image.h"
 
+#include "../core/names.h"
+
 #include <algorithm>
 #include <cmath>
-#include <utility>
 
 namespace pond {
 
 namespace {
-constexpr std::pair<std::string_view, format> format_names[] = {
-    {"png", format::png}, {"png16", format::png16}, {"npy", format::npy}};
+constexpr enum_name<format> format_names[] = {{"png", format::png}, {"png16", format::png16}, {"npy", format::npy}};
 } // namespace
 
-bool parse_format(std::string_view s, format& out) {
-    for (const auto& [name, f] : format_names)
-        if (s == name) return out = f, true;
-    return false;
-}
-
-std::string_view to_string(format f) {
-    for (const auto& [name, g] : format_names)
-        if (f == g) return name;
-    return "?";
-}
+bool parse_format(std::string_view s, format& out) { return parse_name(format_names, s, out); }
+std::string_view to_string(format f) { return name_of(format_names, f); }
 
 std::string_view content_type(format f) { return f == format::npy ? "application/x-npy" : "image/png"; }
 

@@ -6,14 +6,7 @@
 # option. Times are checked for being numbers, never for their size.
 set -u
 pond="$1"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-check() { # name, then a command that must succeed
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
-}
-py=/usr/bin/python3
+. "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 
 "$pond" bench --live --backends cpu --grids 32 --pebbles 3 --runs 1 --scenes pebbles,drag \
   --drag-seconds 1 --watch-seconds 1 --csv "$dir/live.csv" >"$dir/out" 2>"$dir/err"
@@ -69,5 +62,4 @@ check "--pebbles 0 exits 2 naming --pebbles" bash -c "test $? = 2 && grep -q -- 
 "$pond" bench --live --drag-seconds -1 2>"$dir/e3" >/dev/null
 check "a negative drag exits 2 naming --drag-seconds" bash -c "test $? = 2 && grep -q -- --drag-seconds '$dir/e3'"
 
-echo "$pass passed, $fail failed"
-test "$fail" = 0
+summary

@@ -5,14 +5,7 @@
 set -u
 pond="$1"
 proto="$2"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-check() { # name, then a command that must succeed
-  local name="$1"; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $name"; fi
-}
-py=/usr/bin/python3
+. "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 
 "$pond" render --backend cpu --set grid=64 --out "$dir/a.png" 2>"$dir/log"
 check "png written" test -s "$dir/a.png"
@@ -72,5 +65,4 @@ check "bench accuracy markdown" grep -q "| default | 32 | cpu | exact |" "$dir/a
   --cache "$dir/refcache" --csv "$dir/acc2.csv" >/dev/null 2>"$dir/acc2.log"
 check "bench accuracy reuses the cached reference" grep -q "reference .* (cached)" "$dir/acc2.log"
 
-echo "$pass passed, $fail failed"
-test "$fail" = 0
+summary

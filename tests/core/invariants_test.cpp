@@ -139,9 +139,7 @@ TEST_CASE("3. energy: the floor never receives more than enters; all of it when 
     }
     // With the default ripples reaching the walls, light is lost, never made.
     for (method m : all_methods) {
-        scene s;
-        s.grid = 48;
-        s.meth = m;
+        scene s = scene_of(m, 48);
         frame f = render_cpu(s);
         surface_terms st = compute_surface(s, f.h, field{});
         INFO(to_string(m));
@@ -164,9 +162,7 @@ TEST_CASE("4. eta = 1 and Fresnel off: a flat floor gets E0 sin(e)") {
 
 TEST_CASE("5. a heightfield symmetric in x under overhead light gives a floor symmetric in x") {
     for (method m : all_methods) {
-        scene s;
-        s.grid = 48;
-        s.meth = m;
+        scene s = scene_of(m, 48);
         s.time = 0.9;
         s.impulses = {{0.3, 0.4, 0.0, 1.0}, {0.7, 0.4, 0.0, 1.0}, {0.5, 0.7, 0.3, -1.0}};
         frame f = render_cpu(s);

@@ -62,9 +62,7 @@ TEST_CASE("a pond with no live impulse is flat: no heightfield pass, computed on
 
 TEST_CASE("every pass of the plan is timed under its name") {
     for (method m : all_methods) {
-        scene s;
-        s.grid = 32;
-        s.meth = m;
+        scene s = scene_of(m, 32);
         s.extinction = 1;
         frame f = render_cpu(s);
         INFO(to_string(m));

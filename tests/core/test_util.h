@@ -8,6 +8,14 @@
 
 namespace pond::test {
 
+// The default scene on a grid x grid floor, rendered by method m.
+inline scene scene_of(method m, int grid) {
+    scene s;
+    s.grid = grid;
+    s.meth = m;
+    return s;
+}
+
 inline frame render_cpu(const scene& s, const field* heightfield = nullptr) {
     auto b = make_cpu_backend();
     render_request rq;

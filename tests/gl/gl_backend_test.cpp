@@ -157,15 +157,7 @@ TEST_CASE("ten thousand impulses and the largest grid stay finite on GL") {
 TEST_CASE("POND_GL_HALF=1 renders with RGBA16F targets and other values are refused") {
     ::setenv("POND_GL_HALF", "yes", 1);
     CHECK_THROWS_WITH(make_gl_backend(), Catch::Contains("POND_GL_HALF"));
-    ::setenv("POND_GL_HALF", "1", 1);
-    std::unique_ptr<backend> half;
-    try {
-        half = make_gl_backend();
-    } catch (...) {
-        ::unsetenv("POND_GL_HALF");
-        throw;
-    }
-    ::unsetenv("POND_GL_HALF");
+    std::unique_ptr<backend> half = gl_backend_with("POND_GL_HALF", "1");
     scene s;
     s.grid = 128;
     s.meth = method::splat;
@@ -190,15 +182,7 @@ TEST_CASE("the heightfield summed by the shader and on the host agree, term for 
         s.impulses.push_back({0.05 + 0.9 * std::fmod(k * 0.618034, 1.0), 0.05 + 0.9 * std::fmod(k * 0.754878, 1.0),
                               8.0 - 0.2 * k, k % 3 ? 1.0 : -1.5});
     auto with = [&](const char* where) {
-        ::setenv("POND_GL_HEIGHTFIELD", where, 1);
-        std::unique_ptr<backend> b;
-        try {
-            b = make_gl_backend();
-        } catch (...) {
-            ::unsetenv("POND_GL_HEIGHTFIELD");
-            throw;
-        }
-        ::unsetenv("POND_GL_HEIGHTFIELD");
+        std::unique_ptr<backend> b = gl_backend_with("POND_GL_HEIGHTFIELD", where);
         render_request rq;
         rq.s = s;
         return b->render(rq);

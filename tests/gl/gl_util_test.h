@@ -7,11 +7,28 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
+#include <memory>
+
 namespace pond::test {
 
 inline gl_backend& shared_gl() {
     static std::unique_ptr<backend> b = make_gl_backend();
     return dynamic_cast<gl_backend&>(*b);
+}
+
+// A GL backend made with the environment variable `name` set to `value`;
+// the variable is unset again, also when the backend throws.
+inline std::unique_ptr<backend> gl_backend_with(const char* name, const char* value) {
+    ::setenv(name, value, 1);
+    try {
+        std::unique_ptr<backend> b = make_gl_backend();
+        ::unsetenv(name);
+        return b;
+    } catch (...) {
+        ::unsetenv(name);
+        throw;
+    }
 }
 
 inline frame render_with(backend& b, const scene& s, const field* heightfield = nullptr,

@@ -79,12 +79,7 @@ exact_window exact_window_gl(gl_resources& r, const frame_inputs& in) {
     if (n > 65535) throw std::invalid_argument("gl exact: grid above 65535 (work items pack 16-bit indices)");
     const std::size_t cells = static_cast<std::size_t>(n) * static_cast<std::size_t>(n);
     field h(n);
-    surface_terms st;
-    st.n = n;
-    st.flux = field(n);
-    st.ltx = field(n);
-    st.lty = field(n);
-    st.ltz = field(n);
+    surface_terms st = surface_terms::of_size(n);
     std::vector<float> rgba(cells * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glBindTexture(GL_TEXTURE_2D, r.surface.id());

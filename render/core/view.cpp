@@ -1,5 +1,8 @@
 // view.cpp: the CPU tracer of the scene view (view.h). Float arithmetic, as
-// the GL pass does it (render/gl/passes/scene_view.glsl mirrors this file).
+// the GL pass does it. The tracer struct below is a twin by design of
+// render/gl/passes/scene_view.glsl (sky, walls, deck, underwater,
+// enter_water, trace: one function each side, the same lines): change both;
+// tests/gl/gl_view_test.cpp holds them together.
 #include "view.h"
 
 #include "names.h"
@@ -151,6 +154,7 @@ struct tracer {
         return c;
     }
     // The eye ray meets water at P, the interface's normal N (pointing out of the water).
+    // Twin of scene_view.glsl:enter_water(); change both.
     v3 enter_water(v3 p, v3 d, v3 nrm) const {
         float c = -dot(d, nrm);
         if (c < 0) nrm = -1.0f * nrm, c = -c; // the back of a steep wave
@@ -175,6 +179,7 @@ struct tracer {
         return normalize({-gx, -gy, 1.0f});
     }
 
+    // Twin of scene_view.glsl:trace(); change both.
     v3 trace(v3 o, v3 d) const {
         float t0 = 0;
         if (!v.cutaway) {

@@ -10,7 +10,7 @@ using namespace pond;
 using namespace pond::test;
 
 TEST_CASE("the GL backend names its renderer and lists EGL devices") {
-    gl_backend& b = shared_gl();
+    backend& b = shared_gl();
     CHECK(b.name() == "gl");
     CHECK(b.renderer().find("OpenGL") != std::string::npos);
     for (const std::string& d : list_egl_devices()) INFO(d);

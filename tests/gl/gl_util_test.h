@@ -12,9 +12,9 @@
 
 namespace pond::test {
 
-inline gl_backend& shared_gl() {
+inline backend& shared_gl() {
     static std::unique_ptr<backend> b = make_gl_backend();
-    return dynamic_cast<gl_backend&>(*b);
+    return *b;
 }
 
 // A GL backend made with the environment variable `name` set to `value`;

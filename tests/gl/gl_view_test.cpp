@@ -43,7 +43,7 @@ image_diff compare(const rgb8_image& a, const rgb8_image& b) {
 } // namespace
 
 TEST_CASE("GL scene view matches the CPU tracer") {
-    gl_backend& gl = shared_gl();
+    backend& gl = shared_gl();
     std::vector<std::pair<std::string, nlohmann::json>> cases = {
         {"default pond", nlohmann::json::object()},
         {"cut away, slanted light", {{"camera", {{"cutaway", true}}}, {"light", {{"elevation", 50}, {"azimuth", 30}}}}},
@@ -66,7 +66,7 @@ TEST_CASE("GL scene view matches the CPU tracer") {
 }
 
 TEST_CASE("GL scene view of an older frame uploads it and gives the same image") {
-    gl_backend& gl = shared_gl();
+    backend& gl = shared_gl();
     scene s;
     s.grid = 64;
     frame a = render_with(gl, s);
@@ -81,7 +81,7 @@ TEST_CASE("GL scene view of an older frame uploads it and gives the same image")
 }
 
 TEST_CASE("GL scene view renders every hard scene") {
-    gl_backend& gl = shared_gl();
+    backend& gl = shared_gl();
     for (const hard_case& c : hard_cases()) {
         if (c.s.meth == method::reference) continue;
         INFO(c.name);

@@ -4,7 +4,8 @@
 // (floor_tex, RGBA8: the tone map pass's RGB8 copied into a texture), walls,
 // deck, sky. Bilinear lookups gather their four texels in one call
 // (textureGather) and weigh them as the CPU does.
-// It follows render/core/view.cpp line by line; the GL tests hold the two
+// A twin by design of render/core/view.cpp's tracer, line by line (the CPU
+// one is the oracle): change both; tests/gl/gl_view_test.cpp holds them
 // together.
 layout(local_size_x = 8, local_size_y = 8) in;
 
@@ -116,6 +117,7 @@ vec3 underwater(vec3 s, vec3 t) {
     return c;
 }
 
+// Twin of view.cpp's tracer::enter_water(); change both.
 vec3 enter_water(vec3 p, vec3 d, vec3 nrm) {
     float c = -dot(d, nrm);
     if (c < 0.0) { nrm = -nrm; c = -c; }
@@ -146,6 +148,7 @@ float fdist(vec3 o, vec3 d, float t) {
     return p.z - height(p.x, p.y);
 }
 
+// Twin of view.cpp's tracer::trace(); change both.
 vec3 trace(vec3 o, vec3 d) {
     float t0 = 0.0;
     if (cutaway == 0) {

@@ -1,7 +1,11 @@
 // view.cpp: the CPU tracer of the scene view (view.h). Float arithmetic, as
-// the GL pass does it (render/gl/passes/scene_view.glsl mirrors this file).
+// the GL pass does it. The tracer struct below is a twin by design of
+// render/gl/passes/scene_view.glsl (sky, walls, deck, underwater,
+// enter_water, trace: one function each side, the same lines): change both;
+// tests/gl/gl_view_test.cpp holds them together.
 #include "view.h"
 
+#include "names.h"
 #include "optics.h"
 #include "parallel.h"
 
@@ -10,6 +14,14 @@
 #include <cstdio>
 
 namespace pond {
+
+namespace {
+constexpr enum_name<view> view_names[] = {
+    {"caustics", view::caustics}, {"height", view::height}, {"scene", view::scene}};
+} // namespace
+
+bool parse_view(std::string_view s, view& out) { return parse_name(view_names, s, out); }
+std::string_view to_string(view v) { return name_of(view_names, v); }
 
 std::optional<view_size> parse_view_size(const std::string& text) {
     int w = 0, h = 0;
@@ -142,6 +154,7 @@ struct tracer {
         return c;
     }
     // The eye ray meets water at P, the interface's normal N (pointing out of the water).
+    // Twin of scene_view.glsl:enter_water(); change both.
     v3 enter_water(v3 p, v3 d, v3 nrm) const {
         float c = -dot(d, nrm);
         if (c < 0) nrm = -1.0f * nrm, c = -c; // the back of a steep wave
@@ -166,6 +179,7 @@ struct tracer {
         return normalize({-gx, -gy, 1.0f});
     }
 
+    // Twin of scene_view.glsl:trace(); change both.
     v3 trace(v3 o, v3 d) const {
         float t0 = 0;
         if (!v.cutaway) {

@@ -5,6 +5,7 @@
 // `pond render` encodes them, so that both give the same bytes.
 #include "handlers.h"
 
+#include "output.h"
 #include "render_args.h"
 #include "render_cost.h"
 #include "responses.h"

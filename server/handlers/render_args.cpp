@@ -3,6 +3,8 @@
 // format, view and size, then the scene, then the grid limit.
 #include "render_args.h"
 
+#include "output.h"
+
 namespace pond {
 namespace {
 

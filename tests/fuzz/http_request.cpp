@@ -22,6 +22,7 @@
 
 #include "core/scene.h"
 #include "handlers/render_args.h"
+#include "output.h"
 #include "protocol.h"
 
 #include <boost/beast/core/error.hpp>

@@ -18,7 +18,7 @@ find_package(Boost 1.74 REQUIRED)
 add_library(pond_fuzz_protocol STATIC ${PROJECT_SOURCE_DIR}/server/protocol.cpp
                                       ${PROJECT_SOURCE_DIR}/server/handlers/render_args.cpp)
 target_include_directories(pond_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/server)
-target_link_libraries(pond_fuzz_protocol PUBLIC pond_io)
+target_link_libraries(pond_fuzz_protocol PUBLIC pond_render)
 
 set(pond_fuzz_libs_ws_message pond_fuzz_protocol)
 set(pond_fuzz_libs_scene pond_core)

@@ -214,7 +214,8 @@ nlohmann::json live_pond::summary(bool with_scene) const {
     return j;
 }
 
-live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake) {
+live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake,
+                                       const render_stop* stop) {
     // Sessions locked while mu_ is held are dropped only after it is released
     // (declared before lk): a session's destructor leaves the pond.
     std::vector<std::shared_ptr<viewer_sink>> held;
@@ -254,6 +255,7 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         try {
             render_request rq;
             rq.s = std::move(snap);
+            rq.stop = stop;
             f = b.render(rq);
             last_scene_ = rq.s;
         } catch (const std::exception& e) {

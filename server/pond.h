@@ -96,7 +96,9 @@ class live_pond {
     // that should get it. Lowers `next_wake` to when it next needs the thread.
     // Says whether it rendered, had nothing due, or the backend failed the render.
     enum class step_result { idle, rendered, failed };
-    step_result step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake);
+    // `stop`: the render's switch (the server's, set at the end of the SIGTERM grace).
+    step_result step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake,
+                     const render_stop* stop = nullptr);
     // For the registry's sweep: when the last viewer left (nullopt: has viewers).
     std::optional<steady_clock::time_point> empty_since() const;
 

@@ -114,7 +114,7 @@ std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, stead
         // Each pond reads the clock when its turn comes: the ponds before it
         // took time to render, and an impulse added meanwhile must not lie in
         // the future of this pond's frame.
-        live_pond::step_result r = p->step(b, steady_clock::now(), next_wake);
+        live_pond::step_result r = p->step(b, steady_clock::now(), next_wake, &server_stop_);
         failed += r == live_pond::step_result::failed;
         rendered += r == live_pond::step_result::rendered;
     }
@@ -136,9 +136,10 @@ void renderer::run_live(std::function<void(const std::string&)> on_failure) {
         return;
     }
     for (int i = 0; i < std::max(1, lim_.rest_threads); ++i) background_.emplace_back([this, i] { run_background(i); });
-    ready_ = true;
+    // The line first: whoever sees /readyz say ready finds it in the log.
     log_line("renderer: backend " + backend_name() + " (" + renderer_name() + ")" +
              (note().empty() ? "" : "; " + note()));
+    ready_ = true;
 
     auto next_sweep = steady_clock::now();
     for (;;) {
@@ -197,7 +198,7 @@ void renderer::run_background(int index) {
         }
         if (j) {
             ensure_backend();
-            j(*b);
+            j(*b, server_stop_);
         }
         // The first background thread also steps the ponds whose frames are
         // too costly for the live lane (one pond, one lane: never two threads).

@@ -30,7 +30,9 @@ namespace pond {
 
 class renderer {
   public:
-    using job = std::function<void(backend&)>;
+    // A REST job: it renders with `b`, under a stop switch of its own that
+    // follows `server_stop` (set at the end of the SIGTERM grace).
+    using job = std::function<void(backend& b, const render_stop& server_stop)>;
 
     renderer(std::string which, const server_limits& lim);
     ~renderer();
@@ -42,6 +44,10 @@ class renderer {
     void wake();
     // Queues a REST job for the background lane; false when the queue is full or stopping.
     bool submit(job j);
+
+    // Stops every render in flight and every one still to start (each ends
+    // with render_stopped at its next check): the end of the SIGTERM grace.
+    void stop_renders(const std::string& why) { server_stop_.request(why); }
 
     bool ready() const { return ready_.load(); }
     std::string backend_name() const;
@@ -66,6 +72,7 @@ class renderer {
     bool stopping_ = false;
     bool live_kicked_ = false, background_kicked_ = false;
     std::atomic<bool> ready_{false};
+    render_stop server_stop_;
     std::string backend_name_, renderer_name_, note_;
     int gl_failures_ = 0; // live renders failed since the last one that worked (live lane)
     static constexpr int gl_failures_before_fallback = 3;

@@ -81,7 +81,12 @@ int run_server(const server_config& cfg) {
             if (!stop_cv.wait_for(lk, std::chrono::duration<double>(cfg.limits.shutdown_grace_s),
                                   [&] { return stop_done; })) {
                 log_line("stopping: grace period over, closing what is left");
-                ioc.stop();
+                // A render still in flight (a heavy REST job, a costly pond)
+                // ends at its next check instead of holding the exit.
+                rend.stop_renders("server: stopping (the SIGTERM grace of " +
+                                  std::to_string(cfg.limits.shutdown_grace_s).substr(0, 4) + " s is over)");
+                // A moment for the stopped renders' 503 answers to be written.
+                if (!stop_cv.wait_for(lk, std::chrono::milliseconds(300), [&] { return stop_done; })) ioc.stop();
             }
         });
     };

@@ -8,6 +8,7 @@
 #include "field.h"
 #include "plan.h"
 #include "scene.h"
+#include "stop.h"
 #include "tonemap.h"
 #include "view.h"
 
@@ -40,6 +41,7 @@ struct render_request {
     const field* heightfield = nullptr; // replaces the wave model; its size sets grid
     const field* pattern = nullptr;     // Ls from a file (CLI); else s.light.pattern
     int splat_subsample = 1;            // CPU splat: rays per cell side (an accuracy sweep)
+    const render_stop* stop = nullptr;  // when set and stopped, render throws render_stopped (stop.h)
 };
 
 class backend {

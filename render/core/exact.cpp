@@ -5,6 +5,7 @@
 // covers every direction of the lobe about the frame's most tilted refracted
 // ray, from the lowest and the highest water column.
 #include "cone.h"
+#include "stop.h"
 #include "methods.h"
 #include "parallel.h"
 
@@ -258,7 +259,7 @@ std::vector<exact_cell_box> exact_cell_boxes(const method_inputs& in) {
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
     std::vector<exact_cell_box> boxes(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (int i = 0; i < n; ++i)
                 if (in.st.flux.at(i, j) > 0)
                     boxes[static_cast<std::size_t>(j) * n + i] = cell_cone_box(in, i, j, half);
@@ -279,7 +280,7 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
     field flux = in.st.flux;
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 if (flux.at(i, j) <= 0) continue;
                 const float xs = (i + 0.5f) * kk.delta, ys = (j + 0.5f) * kk.delta;
@@ -321,7 +322,7 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
 
     return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
-        for (int j = j_begin; j < j_end; ++j)
+        for (int j = j_begin; j < j_end; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 const float f = flux.at(i, j);
                 if (f <= 0) continue;

@@ -29,6 +29,8 @@ std::vector<std::string> passes_to_run(const render_plan& plan) {
 }
 
 frame frame_driver::render(const render_request& rq, frame_passes& p, const std::string& key_extra) {
+    stop_scope stopping(rq.stop); // the passes' check_stop() calls see this render's switch
+    check_stop();
     frame_job j{rq, rq.s, {}, {}};
     if (rq.heightfield) j.s.grid = rq.heightfield->n;
     if (j.s.grid < 1) throw std::invalid_argument("grid: must be >= 1");
@@ -54,8 +56,14 @@ frame frame_driver::render(const render_request& rq, frame_passes& p, const std:
     j.kept = !key.empty();
     p.begin(j);
     for (const std::string& pass : passes_to_run(j.f.plan)) {
+        check_stop();
         p.start(pass);
-        p.run(pass, j);
+        try {
+            p.run(pass, j);
+        } catch (...) { // a stopped render (or a failed pass): the pass clock is closed all the same
+            p.stop();
+            throw;
+        }
         p.stop();
     }
     p.end(j);

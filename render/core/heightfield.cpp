@@ -2,6 +2,7 @@
 // the per-source 1e-7 m rule: a source is left out over the whole pond, and
 // over the cells behind its front, wherever its bound is under the tolerance.
 #include "heightfield.h"
+#include "stop.h"
 
 #include "heightfield_simd.h"
 #include "optics.h"
@@ -197,7 +198,7 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
         long long terms = 0;
         std::vector<double> acc(any_double ? n : 0);
         std::vector<float> accf(any_float ? n + 16 : 0);
-        for (int j = j0; j < j1; ++j) {
+        for (int j = j0; j < j1; ++j, check_stop()) {
             double y = (j + 0.5) * delta;
             std::fill(acc.begin(), acc.end(), 0.0);
             std::fill(accf.begin(), accf.end(), 0.0f);
@@ -240,7 +241,7 @@ double heightfield_terms(const scene& s, const wave_sources& src) {
     std::atomic<long long> terms{0};
     parallel_for(n, [&](int j0, int j1) {
         long long mine = 0;
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (const wave_source& sc : src.sources) {
                 row_runs r = runs_of(sc, (j + 0.5) * delta, delta, n);
                 for (int k = 0; k < r.count; ++k) mine += r.hi[k] - r.lo[k] + 1;

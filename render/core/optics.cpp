@@ -1,6 +1,7 @@
 // optics.cpp: normals, Snell, Fresnel and the flux entering the water
 // (MODEL.md section 3).
 #include "optics.h"
+#include "stop.h"
 
 #include "parallel.h"
 
@@ -91,7 +92,7 @@ surface_terms compute_surface(const scene& s, const field& h, const field& patte
     surface_terms st = surface_terms::of_size(n);
     vec3 li = light_direction(s.light);
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 cell_terms c = surface_cell(s, li, h, pattern, i, j);
                 st.flux.at(i, j) = static_cast<float>(c.flux);

@@ -2,6 +2,7 @@
 // lobe replaced by (Lt.P)(Lt.e)^(n-1)(P.e)^(n-1), and the integral as three
 // K x K convolutions of F Lt_j (Lt.e)^(n-1) with kernels g_j.
 #include "methods.h"
+#include "stop.h"
 #include "parallel.h"
 
 #include <algorithm>
@@ -72,7 +73,7 @@ field convolve3(const field& fx, const field& fy, const field& fz, const paper_k
     const int n = fx.n, half = k.k / 2;
     field e(n);
     parallel_for(n, [&](int j0, int j1) {
-        for (int jq = j0; jq < j1; ++jq)
+        for (int jq = j0; jq < j1; ++jq, check_stop())
             for (int iq = 0; iq < n; ++iq) {
                 float acc = 0;
                 for (int dv = -half; dv <= half; ++dv) {
@@ -100,7 +101,7 @@ field run_paper(const method_inputs& in) {
     const float nm1 = static_cast<float>(k.n - 1);
     field fx(n), fy(n), fz(n);
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 float f = in.st.flux.at(i, j);
                 float lx = in.st.ltx.at(i, j), ly = in.st.lty.at(i, j), lz = in.st.ltz.at(i, j);

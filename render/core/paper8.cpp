@@ -18,6 +18,7 @@
 //   pass 5        f_j = G Lt_j (Lt.e)^(n-1), adjusted
 //   pass 6        E = E0 f_bound sum_j f_j (*) g_j, stored as E / e_bound
 #include "methods.h"
+#include "stop.h"
 #include "optics.h"
 #include "parallel.h"
 
@@ -95,7 +96,7 @@ field run_paper8(const method_inputs& in, const wave_sources& src) {
 
     field fx(n), fy(n), fz(n);
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j)
+        for (int j = j0; j < j1; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 // Pass 1: derivatives (numpy convention) of the stored h, stored adjusted.
                 double gxd, gyd;

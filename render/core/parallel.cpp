@@ -1,11 +1,14 @@
 // parallel.cpp: a small persistent thread pool behind parallel_for.
 #include "parallel.h"
 
+#include "stop.h"
+
 #include <algorithm>
 #include <cstdlib>
 #include <sched.h>
 #include <atomic>
 #include <condition_variable>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -51,6 +54,8 @@ class pool {
         {
             std::lock_guard lk(m_);
             body_ = &body;
+            stop_switch_ = current_stop(); // the workers check the caller's render
+            error_ = nullptr;
             n_ = n;
             chunks_ = chunks;
             next_ = 1; // the caller takes chunk 0
@@ -62,14 +67,27 @@ class pool {
         std::unique_lock lk(m_);
         done_cv_.wait(lk, [this] { return pending_ == 0; });
         body_ = nullptr;
+        std::exception_ptr error = error_;
+        error_ = nullptr;
         busy_ = false;
+        lk.unlock();
+        // A chunk that threw (a stopped render): every other chunk has ended,
+        // and the first exception goes on in the caller.
+        if (error) std::rethrow_exception(error);
     }
 
   private:
     void do_chunk(int c) {
         int begin = static_cast<int>(static_cast<long long>(n_) * c / chunks_);
         int end = static_cast<int>(static_cast<long long>(n_) * (c + 1) / chunks_);
-        if (begin < end) (*body_)(begin, end);
+        if (begin >= end) return;
+        stop_scope scope(stop_switch_);
+        try {
+            (*body_)(begin, end);
+        } catch (...) {
+            std::lock_guard lk(error_m_);
+            if (!error_) error_ = std::current_exception();
+        }
     }
     void loop() {
         unsigned long seen = 0;
@@ -92,6 +110,9 @@ class pool {
     std::mutex m_;
     std::condition_variable cv_, done_cv_;
     const std::function<void(int, int)>* body_ = nullptr;
+    const render_stop* stop_switch_ = nullptr;
+    std::mutex error_m_;
+    std::exception_ptr error_;
     int n_ = 0, chunks_ = 0, next_ = 0, pending_ = 0;
     unsigned long generation_ = 0;
     bool stop_ = false;
@@ -99,6 +120,7 @@ class pool {
 };
 
 thread_local bool background_thread = false;
+thread_local const render_stop* this_thread_stop = nullptr;
 
 pool& the_pool() {
     if (background_thread) {
@@ -114,5 +136,7 @@ pool& the_pool() {
 void parallel_for(int n, const std::function<void(int, int)>& body) { the_pool().run(n, body); }
 int worker_count() { return the_pool().size(); }
 void use_background_pool() { background_thread = true; }
+const render_stop* current_stop() { return this_thread_stop; }
+void set_current_stop(const render_stop* s) { this_thread_stop = s; }
 
 } // namespace pond

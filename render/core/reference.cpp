@@ -2,6 +2,7 @@
 // every (cell, floor point) pair whose lobe weight is at least 1e-12 of its
 // peak. Each cell scatters into the floor points of its own footprint.
 #include "cone.h"
+#include "stop.h"
 #include "methods.h"
 #include "parallel.h"
 
@@ -33,7 +34,7 @@ field run_reference(const method_inputs& in) {
             out = field_d(n, 0.0);
             int j_begin = static_cast<int>(static_cast<long long>(n) * c / chunks);
             int j_end = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-            for (int j = j_begin; j < j_end; ++j)
+            for (int j = j_begin; j < j_end; ++j, check_stop())
                 for (int i = 0; i < n; ++i) {
                     cell_terms ct = surface_cell(s, li, in.h, in.pattern, i, j);
                     double flux = ct.flux;

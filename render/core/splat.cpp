@@ -2,6 +2,7 @@
 // S + t Lt; its flux is deposited bilinearly on the floor grid, then a
 // separable Gaussian of sigma = t0 / sqrt(2a) stands in for the lobe.
 #include "methods.h"
+#include "stop.h"
 #include "parallel.h"
 
 #include <algorithm>
@@ -53,7 +54,7 @@ field splat_deposit(const method_inputs& in, int subsample) {
     const float eps = in.absorption ? static_cast<float>(s.extinction) : 0.0f;
     const int sub = std::max(1, subsample);
     return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
-        for (int j = j_begin; j < j_end; ++j)
+        for (int j = j_begin; j < j_end; ++j, check_stop())
             for (int i = 0; i < n; ++i) {
                 if (sub == 1) {
                     float f = in.st.flux.at(i, j);
@@ -108,7 +109,7 @@ void gaussian_blur(field& e, double sigma_cells) {
     field tmp(n);
     // Rows, then columns; beyond the walls is dark (light blurred there is lost).
     parallel_for(n, [&](int j0, int j1) {
-        for (int j = j0; j < j1; ++j) {
+        for (int j = j0; j < j1; ++j, check_stop()) {
             const float* src = e.row(j);
             float* dst = tmp.row(j);
             for (int i = 0; i < n; ++i) {

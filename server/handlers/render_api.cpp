@@ -25,10 +25,17 @@ struct rest_result {
     frame f;
     rgb8_image image; // the scene view
     std::string backend, error;
+    std::string stopped, stopped_code; // a render stopped: why, and "deadline" or "stopping"
     double render_ms = 0;
 };
 
 // "surface=0.412, splat=1.003, ...": each pass's time in ms.
+std::string shown_number(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return b;
+}
+
 std::string passes_header(const frame& f) {
     std::string passes;
     for (auto& p : f.times) {
@@ -41,6 +48,8 @@ std::string passes_header(const frame& f) {
 
 http_response rendered_response(const rest_result& r, const render_args& a, const render_cost& cost,
                                  unsigned version, bool keep_alive, std::chrono::steady_clock::time_point t0) {
+    if (!r.stopped.empty())
+        return error_response(version, keep_alive, http::status::service_unavailable, r.stopped_code, r.stopped, "");
     if (!r.error.empty()) {
         log_line("error: REST render failed: " + r.error);
         return error_response(version, keep_alive, http::status::internal_server_error, "render_failed",
@@ -97,16 +106,30 @@ void handle_render(const handler_context& cx, const http_request& req, const std
                                      "renderer: the backend is not up yet", ""));
     unsigned version = req.version();
     bool keep_alive = req.keep_alive();
-    bool queued = cx.state.render->submit([r, args, cost, version, keep_alive](backend& b) {
+    // The deadline counts from the request's arrival: time in the queue is the client's wait too.
+    auto deadline = std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(lim.rest_deadline_s));
+    std::string deadline_why = "render: abandoned after " + shown_number(lim.rest_deadline_s) +
+                               " s (limits.rest_deadline_s); ask for less work: fewer impulses, a smaller grid, splat";
+    bool queued = cx.state.render->submit([r, args, cost, version, keep_alive, deadline,
+                                           deadline_why](backend& b, const render_stop& server_stop) {
         auto res = std::make_shared<rest_result>();
         auto t0 = std::chrono::steady_clock::now();
+        render_stop stop(&server_stop);
+        stop.set_deadline(deadline, deadline_why);
         try {
             render_request rq;
             rq.s = args->s;
+            rq.stop = &stop;
             if (args->heightfield) rq.heightfield = &*args->heightfield;
             res->f = b.render(rq);
             if (args->v == view::scene) res->image = render_scene_view(b, res->f, args->s, args->s.camera, args->size);
             res->backend = b.name();
+        } catch (const render_stopped& e) {
+            res->stopped = e.what();
+            res->stopped_code = server_stop.requested() ? "stopping" : "deadline";
+            log_line("REST render stopped: " + res->stopped);
         } catch (const std::exception& e) {
             res->error = e.what();
         }

@@ -6,6 +6,7 @@
 // deposit, each in dispatches of at most dispatch_pairs pairs with a glFinish
 // between them (see exact.glsl for why no invocation may loop long).
 #include "passes.h"
+#include "core/stop.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -53,6 +54,7 @@ void dispatch_items(gl_resources& r, const program& prog) {
         prog.set("items", c[k + 1] - c[k]);
         prog.dispatch(c[k + 1] - c[k], 1);
         glFinish(); // one bounded job at a time
+        check_stop(); // between jobs, a stopped render ends (core/stop.h)
     }
 }
 
@@ -174,6 +176,7 @@ void run_exact_gather(gl_resources& r, const frame_inputs& in, const exact_windo
         prog.set("y1", y1);
         prog.dispatch((n + out - 1) / out, y1 - y0);
         glFinish(); // one bounded job at a time
+        check_stop(); // between jobs, a stopped render ends (core/stop.h)
     }
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
 }

@@ -362,7 +362,7 @@ void live_pond::account(steady_clock::time_point now, double render_ms, double e
     double win = seconds_d(now - fps_window_start_).count();
     if (win >= 1.0) {
         render_fps_ = fps_window_frames_ / win;
-        share_ = window_cost_s_ / win;
+        share_ = std::min(1.0, window_cost_s_ / win); // a frame longer than the window is charged to it whole
         fps_window_start_ = now;
         fps_window_frames_ = 0;
         window_cost_s_ = 0;

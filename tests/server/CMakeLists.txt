@@ -55,6 +55,18 @@ if(POND_SYSTEM_PYTHON)
                      --server $<TARGET_FILE:pond-server> ${t})
     set_tests_properties(server.fault.${t} PROPERTIES TIMEOUT 120 LABELS "server;fault")
   endforeach()
+  # Fair shares and bounded work (issue 15): refusals, the REST deadline,
+  # SIGTERM with heavy renders in flight; and a calm pond's frame rate beside
+  # busy ones, compared with its own rate alone in the same run (nothing else
+  # may share the cores meanwhile: RUN_SERIAL).
+  foreach(t absurd_work_is_refused_at_once rest_deadline_abandons_a_long_render
+            sigterm_stops_a_heavy_rest_render sigterm_stops_a_heavy_live_pond a_calm_pond_keeps_its_frames)
+    add_test(NAME server.fair.${t}
+             COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fair.py
+                     --server $<TARGET_FILE:pond-server> --backend auto ${t})
+    set_tests_properties(server.fair.${t} PROPERTIES TIMEOUT 120 LABELS "server;fair")
+  endforeach()
+  set_tests_properties(server.fair.a_calm_pond_keeps_its_frames PROPERTIES RUN_SERIAL TRUE)
   # The REST API's answers, byte for byte, against a recording (rest_golden.json).
   set(golden_args "")
   if(CMAKE_CXX_FLAGS MATCHES "sanitize")

@@ -1,6 +1,8 @@
 // metrics.cpp: Prometheus text exposition of the server's counters.
 #include "metrics.h"
 
+#include "protocol.h"
+
 #include "core/backend.h"
 
 #include <cstdio>
@@ -8,11 +10,7 @@
 namespace pond {
 namespace {
 
-std::string num(double v) {
-    char b[48];
-    std::snprintf(b, sizeof b, "%.9g", v);
-    return b;
-}
+std::string num(double v) { return shown_number(v, 9); }
 
 std::string label_escape(const std::string& s) {
     std::string o;

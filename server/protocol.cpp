@@ -318,6 +318,12 @@ field parse_heightfield(const nlohmann::json& j, int max_grid) {
     return f;
 }
 
+std::string shown_number(double v, int significant) {
+    char b[48];
+    std::snprintf(b, sizeof b, "%.*g", significant, v);
+    return b;
+}
+
 std::string ascii_lower(std::string_view s) {
     std::string o(s);
     for (auto& c : o) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

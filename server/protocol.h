@@ -118,6 +118,9 @@ struct query_param {
 bool parse_query(std::string_view q, std::vector<query_param>& out);
 const query_param* find_param(const std::vector<query_param>& q, std::string_view key);
 
+// A number as printf's %.Ng writes it: `significant` digits, no trailing zeros.
+std::string shown_number(double v, int significant = 6);
+
 // ASCII letters to lower case (header values, schemes, file extensions).
 std::string ascii_lower(std::string_view s);
 

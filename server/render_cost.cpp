@@ -9,11 +9,7 @@
 namespace pond {
 namespace {
 
-std::string sci(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.2g", v);
-    return b;
-}
+std::string sci(double v) { return shown_number(v, 2); }
 
 } // namespace
 

@@ -18,12 +18,16 @@
 namespace pond {
 namespace {
 
-// The calling thread, and every thread it makes from now on (a CPU pool,
-// llvmpipe's rasterizer threads), at the lowest CPU priority. Raising the
-// nice value needs no privilege. Linux only; elsewhere a no-op.
+// The calling thread, and every thread it makes from now on (its CPU pool),
+// at a low CPU priority: nice 10, a CFS weight of 110 against the live
+// lane's 1024, so a live pond that wakes runs at once while the background
+// still gets about a tenth of a busy machine (at nice 19, weight 15, a
+// 5 s REST render met its 30 s deadline beside a compile on both cores).
+// Raising the nice value needs no privilege. Linux only; elsewhere a no-op.
+constexpr int background_nice = 10;
 void lower_this_thread_priority() {
 #ifdef __linux__
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), background_nice);
 #endif
 }
 

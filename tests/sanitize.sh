@@ -15,7 +15,8 @@
 #   90% of their rate; slow_viewer_does_not_slow_others: 90% of 30 fps;
 #   two_viewers_see_the_same_frames: 10 frames in common in a fixed time;
 #   sigterm_while_streaming: a 320^2 exact render answered within the 5 s
-#   grace period; browser: frames within 15 s). A Debug ASan build runs
+#   grace period; browser: frames within 15 s; server.fair.a_calm_pond_*:
+#   a calm viewer's fps beside heavy work, 75% of its own). A Debug ASan build runs
 #   5-20x slower, so they fail on speed alone (2026-12-16: no sanitizer
 #   report in any of them, docs/reliability.md). Every other server test,
 #   the fault tests and the fuzz replays run sanitized.
@@ -31,5 +32,5 @@ grep -q 'add_subdirectory(fuzz)' tests/CMakeLists.txt ||
 cmake --preset asan -DPOND_BUILD_TESTS=ON "${hook[@]}" >/dev/null
 cmake --build --preset asan -j "${POND_JOBS:-$(nproc)}"
 speed='^deploy|^server\.soak$|^server\.py\.(slow_viewer_does_not_slow_others|two_viewers_see_the_same_frames)$'
-speed+='|^server\.fault\.sigterm_while_streaming$|^browser$'
+speed+='|^server\.fault\.sigterm_while_streaming$|^browser$|^server\.fair\.a_calm_pond_keeps_its_frames$'
 ctest --preset asan -j "${POND_CTEST_JOBS:-2}" -E "$speed" "$@"

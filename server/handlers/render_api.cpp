@@ -30,12 +30,6 @@ struct rest_result {
 };
 
 // "surface=0.412, splat=1.003, ...": each pass's time in ms.
-std::string shown_number(double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return b;
-}
-
 std::string passes_header(const frame& f) {
     std::string passes;
     for (auto& p : f.times) {

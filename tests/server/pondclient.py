@@ -307,3 +307,18 @@ class Viewer:
 
     async def close(self):
         await self.ws.close()
+
+
+def run_named_test(tests, parser):
+    """main() of a script with one CTest per test function: parses `parser`
+    (plus a positional TEST), runs tests[TEST] (awaiting it if it is a
+    coroutine) and prints PASS. Returns the parsed arguments' namespace,
+    which the script's tests read as ARGS (set before the test runs)."""
+    parser.add_argument("test")
+    args = parser.parse_args()
+    tests["ARGS"] = args
+    r = tests[args.test]()
+    if asyncio.iscoroutine(r):
+        asyncio.run(r)
+    print("PASS", args.test)
+    return args

@@ -19,7 +19,7 @@ import urllib.error
 import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pondclient import Server, TimedOut, Viewer, http  # noqa: E402
+from pondclient import Server, TimedOut, Viewer, http, run_named_test  # noqa: E402
 
 ARGS = None
 
@@ -37,9 +37,9 @@ def pebbles(n, t_max=5, seed=1):
 def post_render(s, scene, out=None, timeout=120):
     """POST /api/v1/render; `out` gets status, body (errors), seconds."""
     out = {} if out is None else out
-    t0 = time.time()
     req = urllib.request.Request(s.url + "/api/v1/render", data=json.dumps(scene).encode(),
                                  headers={"Content-Type": "application/json"})
+    t0 = time.time()  # from the request's first byte: the client's JSON encoding is not the server's time
     try:
         r, body = http(req, timeout=timeout)
         out.update(status=r.status, work=r.headers.get("X-Pond-Work"), bytes=len(body))
@@ -254,16 +254,10 @@ async def a_calm_pond_keeps_its_frames():
 
 
 def main():
-    global ARGS
     p = argparse.ArgumentParser()
     p.add_argument("--server", required=True)
     p.add_argument("--backend", default="cpu")
-    p.add_argument("test")
-    ARGS = p.parse_args()
-    r = globals()[ARGS.test]()
-    if asyncio.iscoroutine(r):
-        asyncio.run(r)
-    print("PASS", ARGS.test)
+    run_named_test(globals(), p)
 
 
 if __name__ == "__main__":

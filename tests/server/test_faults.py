@@ -18,7 +18,7 @@ import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pondclient import Server, TimedOut, Viewer, decode_png, http  # noqa: E402
+from pondclient import Server, TimedOut, Viewer, decode_png, http, run_named_test  # noqa: E402
 
 import websockets  # noqa: E402
 
@@ -384,15 +384,9 @@ async def restart_viewers_reconnect():
 
 
 def main():
-    global ARGS
     p = argparse.ArgumentParser()
     p.add_argument("--server", required=True)
-    p.add_argument("test")
-    ARGS = p.parse_args()
-    r = globals()[ARGS.test]()
-    if asyncio.iscoroutine(r):
-        asyncio.run(r)
-    print("PASS", ARGS.test)
+    run_named_test(globals(), p)
 
 
 if __name__ == "__main__":

@@ -124,7 +124,9 @@ paths:
         message. The estimate is in the answer's X-Pond-Work header.
         A render still running after limits.rest_deadline_s (default 30 s)
         is abandoned: 503 deadline, and its work is freed. Renders run in the
-        background lane, at low priority, beside the live ponds.
+        background lane, at low priority, beside the live ponds; on a
+        software GL (llvmpipe) that lane renders with the CPU backend
+        (X-Pond-Backend: cpu).
       responses:
         "200": {$ref: "#/components/responses/image"}
         "400": {$ref: "#/components/responses/error"}

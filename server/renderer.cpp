@@ -25,6 +25,11 @@ namespace {
 // 5 s REST render met its 30 s deadline beside a compile on both cores).
 // Raising the nice value needs no privilege. Linux only; elsewhere a no-op.
 constexpr int background_nice = 10;
+
+bool software_renderer(const std::string& name) {
+    return name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
+           name.find("swrast") != std::string::npos;
+}
 void lower_this_thread_priority() {
 #ifdef __linux__
     setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), background_nice);
@@ -176,6 +181,12 @@ void renderer::run_background(int index) {
     std::unique_ptr<backend> b;
     auto ensure_backend = [&] {
         std::string want = backend_name();
+        // A software GL (llvmpipe) runs its shaders on threads that every
+        // context of the process shares, at their normal priority: GL work
+        // from this lane would compete with the live lane's as an equal. The
+        // CPU backend does the same work on this lane's own pool, at its low
+        // priority (docs/server.md "Fair shares and bounded work").
+        if (want == "gl" && software_renderer(renderer_name())) want = "cpu";
         if (b && b->name() == want) return;
         b.reset();
         try {

@@ -9,7 +9,9 @@
 //     limits.live_slice_ms (live_pond::lane::background).
 // So neither a heavy REST render nor a heavy pond takes time from a cheap
 // pond's viewers (docs/server.md "Fair shares and bounded work"). Both lanes
-// use the same kind of backend (GL when the live lane has GL).
+// use the same kind of backend (GL when the live lane has GL), except on a
+// software GL (llvmpipe), where the background lane uses the CPU backend:
+// llvmpipe's threads are shared by every context and keep their priority.
 #pragma once
 
 #include "core/backend.h"

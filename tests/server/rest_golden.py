@@ -13,7 +13,11 @@ the recording names its platform (the SIMD path and, for GL, the renderer);
 GL's image bytes are not compared at all (its float atomics add in an order
 that varies from run to run), only their status and headers;
 on another platform the image cases are not compared (the error cases still
-are), and the test says so. Re-record on purpose only:
+are), and the test says so. Recorded again on purpose, with the reason in the commit: the GL section on
+2026-12-16 for issue 15 (REST renders left the render thread; on a software
+GL they run in the background lane with the CPU backend, so X-Pond-Backend
+is cpu there; the CPU section, unchanged, still holds issue 14's "no
+behaviour change"). Re-record on purpose only:
     python3 tests/server/rest_golden.py --server build/release/server/pond-server --record
 """
 import argparse

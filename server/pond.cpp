@@ -215,7 +215,7 @@ nlohmann::json live_pond::summary(bool with_scene) const {
 }
 
 live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake,
-                                       const render_stop* stop) {
+                                       const render_stop* stop, bool may_render) {
     // Sessions locked while mu_ is held are dropped only after it is released
     // (declared before lk): a session's destructor leaves the pond.
     std::vector<std::shared_ptr<viewer_sink>> held;
@@ -237,7 +237,8 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     bool changed = version_ != rendered_version_;
     bool still = last_frame_ && last_flat_ && !changed; // a flat pond where nothing changed
     bool rendered = false;
-    if (!still && now >= next_due_) {
+    render_due_ = still ? steady_clock::time_point::max() : next_due_;
+    if (!still && may_render && now >= next_due_) {
         double t = pond_time_locked(now);
         prune_locked(t);
         scene snap = scene_;
@@ -329,7 +330,9 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         v.impulse_epoch = frame_impulse_epoch_;
     }
     moving_ = !(last_flat_ && version_ == rendered_version_);
-    if (moving_) next_wake = std::min(next_wake, next_due_);
+    render_due_ = moving_ ? next_due_ : steady_clock::time_point::max();
+    // A pond held back (may_render false) is woken by the pond it yields to.
+    if (moving_ && may_render) next_wake = std::min(next_wake, next_due_);
     watch_locked(now, next_wake, held);
     std::uint64_t frame_no = frame_no_;
     lk.unlock();

@@ -97,8 +97,14 @@ class live_pond {
     // Says whether it rendered, had nothing due, or the backend failed the render.
     enum class step_result { idle, rendered, failed };
     // `stop`: the render's switch (the server's, set at the end of the SIGTERM grace).
+    // may_render false: hand out frames already made, render nothing (the
+    // lane holds this pond back for a cheaper one that is due sooner).
     step_result step(backend& b, steady_clock::time_point now, steady_clock::time_point& next_wake,
-                     const render_stop* stop = nullptr);
+                     const render_stop* stop = nullptr, bool may_render = true);
+    // Its lane's thread only: when its next frame is due as of its last step
+    // (time_point::max() when still or unwatched), and a frame's cost.
+    steady_clock::time_point render_due() const { return render_due_; }
+    double cost_ms() const { return cost_ms_.load(); }
     // For the registry's sweep: when the last viewer left (nullopt: has viewers).
     std::optional<steady_clock::time_point> empty_since() const;
 
@@ -163,6 +169,7 @@ class live_pond {
     std::atomic<int> fps_asked_{0};
     std::atomic<lane> lane_{lane::live};
     std::atomic<bool> moving_{true}; // not a still pond: it renders at its fps
+    steady_clock::time_point render_due_ = steady_clock::time_point::max(); // its lane's thread only
     steady_clock::time_point fps_window_start_{};
     int fps_window_frames_ = 0;
     double window_cost_s_ = 0; // render + encode seconds in the current window

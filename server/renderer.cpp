@@ -118,12 +118,26 @@ std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, stead
     // pond waits for at most one frame of a costly one.
     std::stable_sort(mine.begin(), mine.end(), [](auto& a, auto& c) { return a->share() < c->share(); });
     int rendered = 0, failed = 0;
-    for (auto& p : mine) {
-        if (p->current_lane() != lane) continue; // moved by the step of another pond? never: only its own step moves it
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+        auto& p = mine[k];
         // Each pond reads the clock when its turn comes: the ponds before it
         // took time to render, and an impulse added meanwhile must not lie in
         // the future of this pond's frame.
-        live_pond::step_result r = p->step(b, steady_clock::now(), next_wake, &server_stop_);
+        auto now = steady_clock::now();
+        // A frame is not preempted: a pond does not start one that would
+        // still be running when a pond served less than it (earlier in the
+        // order) is due. It renders in the gaps; the other keeps its fps.
+        bool may_render = true;
+        auto horizon = now + std::chrono::duration_cast<steady_clock::duration>(
+                                 std::chrono::duration<double, std::milli>(p->cost_ms()));
+        for (std::size_t q = 0; q < k && may_render; ++q) {
+            auto due = mine[q]->render_due();
+            if (due > now && due < horizon) {
+                may_render = false;
+                next_wake = std::min(next_wake, due);
+            }
+        }
+        live_pond::step_result r = p->step(b, now, next_wake, &server_stop_, may_render);
         failed += r == live_pond::step_result::failed;
         rendered += r == live_pond::step_result::rendered;
     }

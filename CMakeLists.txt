@@ -16,7 +16,6 @@ endif()
 option(POND_BUILD_TESTS "Build the test suite" ON)
 option(POND_BUILD_GL "Build the EGL/OpenGL backend" ON)
 option(POND_BUILD_SERVER "Build the render server" ON)
-option(POND_FAULT_INJECTION "Compile test-only fault switches" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 

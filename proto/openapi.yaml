@@ -160,7 +160,26 @@ paths:
         "401": {$ref: "#/components/responses/error"}
         "413": {$ref: "#/components/responses/error"}
         "503": {$ref: "#/components/responses/error"}
+    head:
+      summary: What a GET of the same query would answer, without rendering
+      description: |
+        Answered from the request's checks and its cost estimate alone:
+        nothing is rendered. The status and the headers of the GET
+        (Content-Type, X-Pond-Method, X-Pond-Backend, X-Pond-Grid,
+        X-Pond-Format, X-Pond-View, X-Pond-Work), without the ones only a
+        render gives (Content-Length, X-Pond-Render-Ms, X-Pond-Passes), and no body.
+        Every GET of this API also answers HEAD (the GET's headers, no body).
+      responses:
+        "200": {description: The headers of the render a GET would make}
+        "400": {$ref: "#/components/responses/error"}
+        "401": {$ref: "#/components/responses/error"}
+        "413": {$ref: "#/components/responses/error"}
+        "503": {$ref: "#/components/responses/error"}
   /api/v1/ponds:
+    head:
+      summary: The GET's headers, no body
+      responses:
+        "200": {description: As GET}
     get:
       summary: The live ponds
       responses:
@@ -192,12 +211,22 @@ paths:
         "404": {$ref: "#/components/responses/error"}
         "429": {$ref: "#/components/responses/error"}
   /livez:
+    head:
+      security: []
+      summary: The GET's headers, no body
+      responses:
+        "200": {description: As GET}
     get:
       security: []
       summary: The process is up
       responses:
         "200": {description: '{"status":"ok"}'}
   /readyz:
+    head:
+      security: []
+      summary: The GET's headers, no body
+      responses:
+        "200": {description: As GET}
     get:
       security: []
       summary: Ready once a backend is up; says which
@@ -205,6 +234,10 @@ paths:
         "200": {description: '{"ready":true,"backend":"gl","renderer":"NVIDIA ...","note"?}'}
         "503": {description: '{"ready":false,"reason":...}'}
   /metrics:
+    head:
+      summary: The GET's headers, no body
+      responses:
+        "200": {description: As GET}
     get:
       summary: Prometheus text 0.0.4
       description: |
@@ -230,6 +263,14 @@ paths:
         "403": {$ref: "#/components/responses/error"}
         "503": {$ref: "#/components/responses/error"}
   /{path}:
+    head:
+      security: []
+      summary: The file's headers (its Content-Length), the file not read
+      parameters:
+        - {name: path, in: path, required: true, schema: {type: string}}
+      responses:
+        "200": {description: As GET}
+        "404": {$ref: "#/components/responses/error"}
     get:
       security: []
       summary: The static web client (--web DIR, default ./web); / is index.html

@@ -86,13 +86,17 @@ void http_session::send(response&& res) {
     server_metrics().rest_response(static_cast<int>(res.result_int()));
     res.set(http::field::server, "pond");
     if (stopping_) res.keep_alive(false);
-    // A HEAD answer that set its own Content-Length (a static file's) has no
-    // body to measure; every other answer's length is its body's.
-    if (!(head_ && res.has_content_length() && res.body().empty())) res.prepare_payload();
+    // HEAD (RFC 9110 9.3.2): the headers a GET would get, and no body. An
+    // answer's length is its body's, unless a HEAD answer set its own (a
+    // static file's, not read) or has none to give (a render not rendered).
+    if (!head_ || !res.body().empty()) res.prepare_payload();
+    if (head_) res.body().clear();
     res_ = std::make_shared<response>(std::move(res));
     stream_.expires_after(io_timeout());
-    http::async_write(stream_, *res_,
-                      beast::bind_front_handler(&http_session::on_write, shared_from_this(), res_->need_eof()));
+    // A HEAD answer has no body to frame, so its connection stays open even
+    // without a Content-Length (Beast's need_eof() would end it).
+    bool close = head_ ? !res_->keep_alive() : res_->need_eof();
+    http::async_write(stream_, *res_, beast::bind_front_handler(&http_session::on_write, shared_from_this(), close));
 }
 
 void http_session::on_write(bool close, beast::error_code ec, std::size_t) {

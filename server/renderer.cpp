@@ -81,6 +81,10 @@ std::string renderer::backend_name() const {
     std::lock_guard lk(mu_);
     return backend_name_;
 }
+std::string renderer::rest_backend_name() const {
+    std::lock_guard lk(mu_);
+    return backend_name_ == "gl" && software_renderer(renderer_name_) ? "cpu" : backend_name_;
+}
 std::string renderer::renderer_name() const {
     std::lock_guard lk(mu_);
     return renderer_name_;
@@ -194,13 +198,12 @@ void renderer::run_background(int index) {
     use_background_pool();
     std::unique_ptr<backend> b;
     auto ensure_backend = [&] {
-        std::string want = backend_name();
+        std::string want = rest_backend_name();
         // A software GL (llvmpipe) runs its shaders on threads that every
         // context of the process shares, at their normal priority: GL work
         // from this lane would compete with the live lane's as an equal. The
         // CPU backend does the same work on this lane's own pool, at its low
         // priority (docs/server.md "Fair shares and bounded work").
-        if (want == "gl" && software_renderer(renderer_name())) want = "cpu";
         if (b && b->name() == want) return;
         b.reset();
         try {

@@ -53,6 +53,8 @@ class renderer {
 
     bool ready() const { return ready_.load(); }
     std::string backend_name() const;
+    // The backend the background lane renders REST with ("cpu" on a software GL).
+    std::string rest_backend_name() const;
     std::string renderer_name() const;
     std::string note() const;
 

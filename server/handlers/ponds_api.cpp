@@ -12,7 +12,7 @@ void handle_ponds(const handler_context& cx, const http_request& req, std::strin
     auto& state = cx.state;
     std::string rest(raw_path.substr(std::string_view("/api/v1/ponds").size()));
     if (rest.empty() || rest == "/") {
-        if (!method_allowed(req, raw_path, {http::verb::get}, "GET", r) || !authorized(cx, req, query, r)) return;
+        if (!method_allowed(req, raw_path, {http::verb::get, http::verb::head}, "GET, HEAD", r) || !authorized(cx, req, query, r)) return;
         nlohmann::json list = nlohmann::json::array();
         for (auto& p : state.ponds->all()) list.push_back(p->summary(false));
         return r.send(json_response(req, http::status::ok, {{"ponds", list}}));
@@ -38,7 +38,7 @@ void handle_ponds(const handler_context& cx, const http_request& req, std::strin
         r.send(error_response(req, http::status::not_found, "not_found", "pond: no pond named '" + name + "'", "pond"));
     };
     if (!impulses) {
-        if (!method_allowed(req, raw_path, {http::verb::get}, "GET", r) || !authorized(cx, req, query, r)) return;
+        if (!method_allowed(req, raw_path, {http::verb::get, http::verb::head}, "GET, HEAD", r) || !authorized(cx, req, query, r)) return;
         auto p = state.ponds->find(name);
         if (!p) return no_pond();
         return r.send(json_response(req, http::status::ok, p->summary(true)));

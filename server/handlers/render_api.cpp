@@ -30,6 +30,13 @@ struct rest_result {
 };
 
 // "surface=0.412, splat=1.003, ...": each pass's time in ms.
+// "sources=N, source_cells=X, pairs=Y": the estimate admission judged.
+std::string work_header(const render_cost& c) {
+    char work[96];
+    std::snprintf(work, sizeof work, "sources=%d, source_cells=%.4g, pairs=%.4g", c.sources, c.source_cells, c.pairs);
+    return work;
+}
+
 std::string passes_header(const frame& f) {
     std::string passes;
     for (auto& p : f.times) {
@@ -68,10 +75,7 @@ http_response rendered_response(const rest_result& r, const render_args& a, cons
     res.set("X-Pond-View", std::string(to_string(a.v)));
     res.set("X-Pond-Render-Ms", std::to_string(r.render_ms));
     res.set("X-Pond-Passes", passes_header(f));
-    char work[96];
-    std::snprintf(work, sizeof work, "sources=%d, source_cells=%.4g, pairs=%.4g", cost.sources, cost.source_cells,
-                  cost.pairs);
-    res.set("X-Pond-Work", work); // the estimate admission judged (render_cost.h)
+    res.set("X-Pond-Work", work_header(cost)); // the estimate admission judged (render_cost.h)
     res.set(http::field::cache_control, "no-store");
     res.keep_alive(keep_alive);
     return res;
@@ -98,6 +102,22 @@ void handle_render(const handler_context& cx, const http_request& req, const std
     if (!cx.state.render->ready())
         return r.send(error_response(req, http::status::service_unavailable, "not_ready",
                                      "renderer: the backend is not up yet", ""));
+    if (req.method() == http::verb::head) {
+        // Answered from the arguments and the cost estimate alone, nothing
+        // rendered: the status and headers a GET would get, but for those
+        // only a render gives (Content-Length, X-Pond-Render-Ms, X-Pond-Passes).
+        http_response res{http::status::ok, req.version()};
+        res.set(http::field::content_type, std::string(content_type(args->fmt)));
+        res.set("X-Pond-Method", std::string(to_string(args->s.meth)));
+        res.set("X-Pond-Backend", cx.state.render->rest_backend_name());
+        res.set("X-Pond-Grid", std::to_string(args->heightfield ? args->heightfield->n : args->s.grid));
+        res.set("X-Pond-Format", std::string(to_string(args->fmt)));
+        res.set("X-Pond-View", std::string(to_string(args->v)));
+        res.set("X-Pond-Work", work_header(cost));
+        res.set(http::field::cache_control, "no-store");
+        res.keep_alive(req.keep_alive());
+        return r.send(std::move(res));
+    }
     unsigned version = req.version();
     bool keep_alive = req.keep_alive();
     // The deadline counts from the request's arrival: time in the queue is the client's wait too.

@@ -50,14 +50,16 @@ std::optional<upgrade_grant> handle_request(const handler_context& cx, const htt
     } else if (raw_path == "/readyz") {
         if (allow({http::verb::get, http::verb::head}, "GET, HEAD")) readiness(cx, req, r);
     } else if (raw_path == "/metrics") {
-        if (!allow({http::verb::get}, "GET") || !authorized(cx, req, query, r)) return std::nullopt;
+        if (!allow({http::verb::get, http::verb::head}, "GET, HEAD") || !authorized(cx, req, query, r))
+            return std::nullopt;
         http_response res{http::status::ok, req.version()};
         res.set(http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
         res.keep_alive(req.keep_alive());
         res.body() = server_metrics().text(cx.state.render->backend_name());
         r.send(std::move(res));
     } else if (raw_path == "/api/v1/render") {
-        if (allow({http::verb::get, http::verb::post}, "GET, POST") && authorized(cx, req, query, r))
+        if (allow({http::verb::get, http::verb::head, http::verb::post}, "GET, HEAD, POST") &&
+            authorized(cx, req, query, r))
             handle_render(cx, req, query, r);
     } else if (raw_path.starts_with("/api/v1/ponds")) {
         handle_ponds(cx, req, raw_path, query, r);

@@ -60,12 +60,12 @@ void handle_static(const handler_context& cx, const http_request& req, std::stri
     res.set(http::field::cache_control, "no-cache");
     res.set("X-Content-Type-Options", "nosniff");
     res.keep_alive(req.keep_alive());
-    std::string body(size, '\0');
-    in.read(body.data(), static_cast<std::streamsize>(size));
     if (req.method() == http::verb::head) {
-        res.content_length(size); // the session sends a HEAD answer's own length, with no body
+        res.content_length(size); // the file's length, the file not read: the session sends no body
         return r.send(std::move(res));
     }
+    std::string body(size, '\0');
+    in.read(body.data(), static_cast<std::streamsize>(size));
     res.body() = std::move(body);
     r.send(std::move(res));
 }

@@ -85,10 +85,12 @@ export function freePort() {
 }
 
 export class PondServer {
-  constructor(port, cmd = serverCommand()) {
+  // extra: more arguments for pond serve (e.g. ['--token', 'T']).
+  constructor(port, cmd = serverCommand(), extra = []) {
     if (!cmd) throw new Error(`${POND_BIN} was built without its server and no pond-server was found`);
     this.cmd = cmd;
     this.port = port;
+    this.extra = extra;
     this.proc = null;
     this.log = [];
   }
@@ -98,7 +100,7 @@ export class PondServer {
   }
 
   async start(timeoutMs = 20000) {
-    const args = [...this.cmd.pre, '--listen', `127.0.0.1:${this.port}`, '--web', POND_WEB, '--backend', 'cpu'];
+    const args = [...this.cmd.pre, '--listen', `127.0.0.1:${this.port}`, '--web', POND_WEB, '--backend', 'cpu', ...this.extra];
     const proc = spawn(this.cmd.bin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
     this.proc = proc;
     const keep = (d) => {

@@ -138,6 +138,9 @@ test('click-to-frame latency and frames/s over ten clicks', { timeout: TEST_TIME
   figures.fps_while_clicking = +r.fps.toFixed(1);
   figures.server_stats = r.stats;
   assert.equal(r.frame.length, 10);
+  // The stats panel says which render lane the pond is in and its share (issue 15).
+  await waitFor(page, () => window.pond.state.stats && window.pond.state.stats.schedule, null, { what: 'stats with a schedule' });
+  assert.match(await page.textContent('#lane'), /^(live|background) · \d+%$/);
   await page.close();
 });
 
@@ -202,6 +205,40 @@ test('toggling an effect changes the plan shown, and every viewer of the pond fo
   assert.equal(await page.getAttribute('#c-water-scattering', 'aria-invalid'), 'true');
   await page.close();
   await other.close();
+});
+
+test('a token from the address is kept for the tab and taken out of the address bar; a wrong one says so', { timeout: TEST_TIMEOUT }, async () => {
+  const guarded = new PondServer(await freePort(), undefined, ['--token', 'sEcr3t-t0ken']);
+  await guarded.start();
+  try {
+    const page = await browser.context.newPage();
+    await goto(page, `${guarded.origin}/?pond=tok-${uniq}&token=sEcr3t-t0ken`);
+    await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
+      what: 'the page to go live with the token',
+    });
+    const seen = await page.evaluate(() => ({ search: location.search, kept: sessionStorage.getItem('pond.token') }));
+    assert.equal(seen.kept, 'sEcr3t-t0ken');
+    assert.ok(!seen.search.includes('token'), `the address bar still holds the token: ${seen.search}`);
+    assert.ok(seen.search.includes(`pond=tok-${uniq}`), seen.search);
+    // A reload (the address now without the token) joins again from sessionStorage.
+    await page.reload();
+    await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
+      what: 'the reloaded page to go live from the kept token',
+    });
+    await page.close();
+
+    const wrong = await browser.context.newPage();
+    await goto(wrong, `${guarded.origin}/?pond=tok-${uniq}&token=wrong`);
+    await waitFor(wrong, () => window.pond?.state.errors.some((e) => e.code === 'unauthorized'), null, {
+      what: 'the unauthorized error',
+    });
+    const text = await wrong.textContent('#errors');
+    assert.match(text, /unauthorized/);
+    assert.match(text, /needs its token/);
+    await wrong.close();
+  } finally {
+    await guarded.kill('SIGTERM');
+  }
 });
 
 test('after a server restart on the same port the page reconnects and frames flow again', { timeout: TEST_TIMEOUT }, async () => {

@@ -143,6 +143,15 @@ TEST_CASE("a REST render answers later, from the render thread, with the frame's
     CHECK(img.width == 32);
     CHECK(img.channels == 3);
 
+    // HEAD: the checks and the cost estimate, nothing rendered (no body; the session sends no body either).
+    auto head = ask(s, make(http::verb::head, "/api/v1/render?grid=32&format=png16"));
+    CHECK(head.result() == http::status::ok);
+    CHECK(head[http::field::content_type] == "image/png");
+    CHECK(head["X-Pond-Format"] == "png16");
+    CHECK(head["X-Pond-Work"].starts_with("sources="));
+    CHECK(head["X-Pond-Render-Ms"].empty());
+    CHECK(head.body().empty());
+
     auto npy = make(http::verb::post, "/api/v1/render", R"({"grid": 24, "view": "height"})");
     npy.set(http::field::accept, "application/x-npy");
     auto h = ask(s, npy);

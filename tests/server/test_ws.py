@@ -315,6 +315,57 @@ async def ack_flow_control_holds_frames():
 PROTO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "proto")
 
 
+def head_answers_headers_only():
+    """HEAD wherever GET works: the GET's status and headers, no body, and the
+    connection stays in step (a body after a HEAD answer would be read as the
+    next answer). HEAD /api/v1/render is answered from the request's checks
+    and cost estimate, nothing rendered."""
+    import socket
+    with tempfile.TemporaryDirectory() as web:
+        with open(os.path.join(web, "index.html"), "w") as f:
+            f.write("<!doctype html><title>pond</title>" + "x" * 5000)
+        s = server("--web", web)
+        try:
+            def exchange(sock, method, path):
+                sock.sendall(f"{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
+                head = b""
+                while b"\r\n\r\n" not in head:
+                    chunk = sock.recv(1)
+                    assert chunk, f"{method} {path}: the connection closed in the headers"
+                    head += chunk
+                lines = head.decode().split("\r\n")
+                status = int(lines[0].split()[1])
+                hdrs = {k.lower(): v.strip() for k, v in (l.split(":", 1) for l in lines[1:] if ":" in l)}
+                body = b""
+                if method == "GET":
+                    n = int(hdrs["content-length"])
+                    while len(body) < n:
+                        body += sock.recv(n - len(body))
+                return status, hdrs, body
+
+            for path in ("/", "/livez", "/readyz", "/metrics", "/api/v1/ponds", "/api/v1/render?grid=32"):
+                sock = socket.create_connection(("127.0.0.1", s.port), timeout=10)
+                st_h, h, _ = exchange(sock, "HEAD", path)
+                # The same connection answers a GET next: nothing was left of the HEAD's answer.
+                st_g, g, body = exchange(sock, "GET", path)
+                sock.close()
+                print(f"HEAD {path}: {st_h}, content-type {h.get('content-type')}, "
+                      f"content-length {h.get('content-length')}; then GET {st_g}, {len(body)} bytes")
+                assert st_h == st_g == 200, (path, st_h, st_g)
+                assert h["content-type"] == g["content-type"], (path, h, g)
+                if path.startswith("/api/v1/render"):
+                    assert "content-length" not in h and h["x-pond-grid"] == g["x-pond-grid"] == "32", h
+                    assert h["x-pond-work"] == g["x-pond-work"] and "x-pond-render-ms" not in h, h
+                elif path in ("/", "/livez"):  # a fixed body: the same length
+                    assert h["content-length"] == g["content-length"], (path, h, g)
+            sock = socket.create_connection(("127.0.0.1", s.port), timeout=10)
+            st, h, _ = exchange(sock, "HEAD", "/api/v1/render?grid=99999")
+            assert st == 400, st
+            sock.close()
+        finally:
+            assert s.stop()[0] == 0
+
+
 def check_against_schema(kind, msg):
     """Required keys present, no key the schema does not list, const type/version."""
     with open(os.path.join(PROTO, "ws", f"{kind}.schema.json")) as f:

@@ -15,7 +15,7 @@ export class PondConnection {
     this.pond = pond;
     this.token = token;
     this.prefs = { ...prefs }; // {view, fps, size?}: re-sent in every hello
-    this.url = url || PondConnection.urlFor(pond, token);
+    this.url = url || PondConnection.urlFor(pond);
     this.handlers = new Map();
     this.attempt = 0;
     this.state = 'idle';
@@ -25,10 +25,11 @@ export class PondConnection {
     this.connects = 0; // successful hellos, for the page's debug object
   }
 
-  static urlFor(pond, token) {
+  // The token travels in the hello, never in a URL (which proxies and logs
+  // keep); a wrong one is then answered with an `unauthorized` error.
+  static urlFor(pond) {
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
     const q = new URLSearchParams({ pond });
-    if (token) q.set('token', token);
     return `${scheme}://${location.host}/ws?${q}`;
   }
 
@@ -87,6 +88,8 @@ export class PondConnection {
         this.connects++;
         this.setState('live');
       }
+      // A wrong or missing token: retrying would only be refused again.
+      if (msg.type === 'error' && msg.code === 'unauthorized') this.stopped = true;
       this.emit(msg.type, msg);
     };
     ws.onclose = (ev) => {

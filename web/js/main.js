@@ -13,7 +13,28 @@ import { OrbitInput, DEFAULT_CAMERA } from './orbit.js';
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
 const pondName = params.get('pond') || 'default';
-const token = params.get('token') || undefined;
+// The token: from ?token= in the address the server printed, kept for this
+// tab in sessionStorage and taken out of the address bar at once, so that it
+// leaks through no Referer, history entry, bookmark or screenshot.
+const TOKEN_KEY = 'pond.token';
+function takeToken() {
+  const fromUrl = params.get('token');
+  if (fromUrl) {
+    try {
+      sessionStorage.setItem(TOKEN_KEY, fromUrl);
+    } catch {}
+    params.delete('token');
+    const q = params.toString();
+    history.replaceState(history.state, '', `${location.pathname}${q ? `?${q}` : ''}${location.hash}`);
+    return fromUrl;
+  }
+  try {
+    return sessionStorage.getItem(TOKEN_KEY) || undefined;
+  } catch {
+    return undefined;
+  }
+}
+const token = takeToken();
 const initialView = ['height', 'scene'].includes(params.get('view')) ? params.get('view') : 'caustics';
 const initialFps = Math.min(60, Math.max(1, Number(params.get('fps')) || 30));
 
@@ -160,6 +181,14 @@ conn.on('stats', (s) => {
   $('pond-fps').textContent = fmt(s.pond_fps, 3);
   $('viewers').textContent = String(s.viewers);
   $('render-ms').textContent = `${fmt(s.render_ms, 3)} ms`;
+  // Why this pond gets fewer frames than asked, when it does (docs/server.md "Fair shares").
+  const sch = s.schedule;
+  if (sch) {
+    const lane = $('lane');
+    lane.textContent = `${sch.lane} · ${Math.round(100 * sch.share)}%`;
+    lane.title = sch.why_lower || `${fmt(sch.fps, 3)} of ${sch.fps_asked} fps asked`;
+    lane.classList.toggle('lower', Boolean(sch.why_lower));
+  }
 });
 
 conn.on('error', (e) => showError(e));
@@ -167,6 +196,8 @@ conn.on('frame', (buf) => frames.push(buf));
 
 // --- errors ----------------------------------------------------------------
 function showError(e) {
+  if (e.code === 'unauthorized')
+    e = { ...e, message: `${e.message || ''} — this server needs its token: open the address it printed when it started (…/?token=…)` };
   state.errors.push(e);
   if (state.errors.length > 50) state.errors.shift();
   const box = $('errors');

@@ -173,6 +173,7 @@ class live_pond {
     steady_clock::time_point fps_window_start_{};
     int fps_window_frames_ = 0;
     double window_cost_s_ = 0; // render + encode seconds in the current window
+    std::uint64_t frames_costed_ = 0;
     // Render thread only: folds one step's cost into share_, cost_ms_ and the lane.
     void account(steady_clock::time_point now, double render_ms, double encode_ms, bool rendered);
 };

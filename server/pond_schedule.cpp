@@ -26,6 +26,9 @@ void live_pond::account(steady_clock::time_point now, double render_ms, double e
         window_cost_s_ = 0;
     }
     if (!rendered) return;
+    // A pond's first frame pays what is paid once (shader compiles, pools,
+    // caches): it does not count toward the lane the pond belongs in.
+    if (frames_costed_++ == 0) return;
     double cost = render_ms + encode_ms;
     double avg = cost_ms_.load() > 0 ? 0.5 * cost_ms_.load() + 0.5 * cost : cost;
     cost_ms_ = avg;
@@ -35,13 +38,14 @@ void live_pond::account(steady_clock::time_point now, double render_ms, double e
     if (want == lane_.load()) return;
     log_line("renderer: pond " + name_ + ": frames cost " + std::to_string(static_cast<int>(avg)) + " ms; now in the " +
              (want == lane::live ? "live" : "background") + " lane");
-    // The other lane renders the next frame with its own backend (a GL
-    // frame may live on this lane's GPU context): nothing of this one is kept.
-    last_frame_.reset();
-    cache_.clear();
-    {
-        std::lock_guard lk(mu_);
-        next_due_ = now;
+    // The last frame stays: a backend's render() leaves E and h on the host,
+    // so the other lane's backend can encode any look of it. Its serial goes:
+    // a GL backend reads a frame whose serial matches its own latest from the
+    // GPU, and the other lane's GL backend counts serials of its own.
+    if (last_frame_ && last_frame_->serial != 0) {
+        auto copy = std::make_shared<frame>(*last_frame_);
+        copy->serial = 0;
+        last_frame_ = std::move(copy);
     }
     lane_.store(want, std::memory_order_release);
     wake_();

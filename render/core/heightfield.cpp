@@ -203,6 +203,9 @@ field compute_heightfield(const scene& s, const wave_sources& src, heightfield_p
             std::fill(acc.begin(), acc.end(), 0.0);
             std::fill(accf.begin(), accf.end(), 0.0f);
             for (std::size_t q = 0; q < src.sources.size(); ++q) {
+                // A row of a large pond with thousands of sources can take a
+                // while (in a Debug build, most of a second): check there too.
+                if ((q & 255) == 255) check_stop();
                 const wave_source& sc = src.sources[q];
                 row_runs r = runs_of(sc, y, delta, n);
                 if (r.count == 0) continue;

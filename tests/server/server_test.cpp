@@ -94,7 +94,13 @@ TEST_CASE("a Beast viewer's impulse comes back in frames that change near it", "
 }
 
 TEST_CASE("the auto backend serves live frames", "[server][ws][auto]") {
-    server_process srv({"--backend", "auto"});
+    // The pond stays in the live lane, whose backend the hello names (a slow,
+    // sanitized build's frames would move it to the background lane, which
+    // renders with the CPU backend on llvmpipe).
+    std::string cfg = "/tmp/pond-server-test-" + std::to_string(::getpid()) + ".json";
+    std::ofstream(cfg) << R"({"limits": {"live_slice_ms": 1000000}})";
+    server_process srv({"--backend", "auto", "--config", cfg});
+    std::filesystem::remove(cfg);
     ws_client c(srv.port());
     c.send({{"type", "hello"}, {"version", 1}, {"size", 128}});
     json hello = c.text("hello");

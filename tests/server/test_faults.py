@@ -242,7 +242,9 @@ async def gl_lost_while_running_falls_back_to_cpu():
     N frames, then every render fails as on a lost context. The render thread
     swaps in the CPU backend after three failures in a row: the viewer's
     stream goes on (its frames now say cpu), /readyz and the log say why."""
-    s = server(backend="gl", env={"POND_GL_FAIL_AFTER": "4"})
+    # The pond stays in the live lane (a slow, sanitized build's frames would
+    # move it to the background lane, which renders with the CPU backend on llvmpipe).
+    s = server(backend="gl", env={"POND_GL_FAIL_AFTER": "4"}, config={"limits": {"live_slice_ms": 1e6}})
     try:
         r = get_json(s.url + "/readyz")
         assert r["backend"] == "gl", r

@@ -80,7 +80,7 @@ class live_pond {
     double render_fps() const { return render_fps_.load(); }
 
     // Which lane of the renderer steps this pond (renderer.h): the live lane
-    // while a frame (render and encode) costs at most limits.live_slice_ms,
+    // while a frame takes at most limits.live_slice_ms to render,
     // the background lane once it costs more, back below half of that. Only
     // the lane that steps the pond moves it, at the end of a step.
     enum class lane { live, background };
@@ -166,6 +166,7 @@ class live_pond {
     std::atomic<double> render_fps_{0};
     std::atomic<double> share_{0};
     std::atomic<double> cost_ms_{0};  // a frame's render + encode, smoothed
+    std::atomic<double> render_cost_ms_{0}; // its render alone, smoothed: what chooses the lane
     std::atomic<int> fps_asked_{0};
     std::atomic<lane> lane_{lane::live};
     std::atomic<bool> moving_{true}; // not a still pond: it renders at its fps

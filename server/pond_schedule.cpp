@@ -29,15 +29,20 @@ void live_pond::account(steady_clock::time_point now, double render_ms, double e
     // A pond's first frame pays what is paid once (shader compiles, pools,
     // caches): it does not count toward the lane the pond belongs in.
     if (frames_costed_++ == 0) return;
-    double cost = render_ms + encode_ms;
-    double avg = cost_ms_.load() > 0 ? 0.5 * cost_ms_.load() + 0.5 * cost : cost;
-    cost_ms_ = avg;
+    auto smooth = [](double old, double now_ms) { return old > 0 ? 0.5 * old + 0.5 * now_ms : now_ms; };
+    cost_ms_ = smooth(cost_ms_.load(), render_ms + encode_ms); // the lane's time: the yield rule's measure
+    // The lane is chosen by the render alone: what grows with the pond's
+    // pebbles, grid and method. Encoding grows with what its viewers ask (a
+    // 1024-pixel look of a 64² pond costs tens of ms): a big screen, or a
+    // viewer that never reads, must not send a light pond to the background.
+    const double avg = smooth(render_cost_ms_.load(), render_ms);
+    render_cost_ms_ = avg;
     lane want = lane_.load();
     if (want == lane::live && avg > lim_.live_slice_ms) want = lane::background;
     else if (want == lane::background && avg < lim_.live_slice_ms / 2) want = lane::live;
     if (want == lane_.load()) return;
-    log_line("renderer: pond " + name_ + ": frames cost " + std::to_string(static_cast<int>(avg)) + " ms; now in the " +
-             (want == lane::live ? "live" : "background") + " lane");
+    log_line("renderer: pond " + name_ + ": frames take " + std::to_string(static_cast<int>(avg)) +
+             " ms to render; now in the " + (want == lane::live ? "live" : "background") + " lane");
     // The last frame stays: a backend's render() leaves E and h on the host,
     // so the other lane's backend can encode any look of it. Its serial goes:
     // a GL backend reads a frame whose serial matches its own latest from the
@@ -58,8 +63,9 @@ nlohmann::json live_pond::schedule_json() const {
     std::string why;
     if (!moving_.load()) why = "";
     else if (l == lane::background)
-        why = "its frames cost " + std::to_string(static_cast<int>(cost)) + " ms, more than the live slice of " +
-              std::to_string(static_cast<int>(lim_.live_slice_ms)) + " ms: they render in the background lane";
+        why = "its frames take " + std::to_string(static_cast<int>(render_cost_ms_.load())) +
+              " ms to render, more than the live slice of " + std::to_string(static_cast<int>(lim_.live_slice_ms)) +
+              " ms: they render in the background lane";
     else if (asked > 0 && fps < 0.9 * asked && cost * asked > 1000)
         why = "its frames cost " + std::to_string(static_cast<int>(cost)) + " ms: at most " +
               std::to_string(static_cast<int>(1000 / std::max(cost, 1e-3))) + " fps";

@@ -25,11 +25,6 @@ namespace {
 // 5 s REST render met its 30 s deadline beside a compile on both cores).
 // Raising the nice value needs no privilege. Linux only; elsewhere a no-op.
 constexpr int background_nice = 10;
-
-bool software_renderer(const std::string& name) {
-    return name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos ||
-           name.find("swrast") != std::string::npos;
-}
 void lower_this_thread_priority() {
 #ifdef __linux__
     setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), background_nice);
@@ -83,7 +78,7 @@ std::string renderer::backend_name() const {
 }
 std::string renderer::rest_backend_name() const {
     std::lock_guard lk(mu_);
-    return backend_name_ == "gl" && software_renderer(renderer_name_) ? "cpu" : backend_name_;
+    return backend_name_ == "gl" && live_on_cpu_ ? "cpu" : backend_name_;
 }
 std::string renderer::renderer_name() const {
     std::lock_guard lk(mu_);
@@ -109,6 +104,7 @@ void renderer::fall_back_to_cpu(std::unique_ptr<backend>& b) {
     std::lock_guard lk(mu_);
     backend_name_ = b->name();
     renderer_name_ = b->renderer();
+    live_on_cpu_ = b->on_cpu();
     note_ = why;
 }
 
@@ -156,6 +152,7 @@ void renderer::run_live(std::function<void(const std::string&)> on_failure) {
         std::lock_guard lk(mu_);
         backend_name_ = b->name();
         renderer_name_ = b->renderer();
+        live_on_cpu_ = b->on_cpu();
         note_ = c.note;
     } catch (const std::exception& e) {
         log_line(std::string("error: no renderer: ") + e.what());

@@ -78,6 +78,7 @@ class renderer {
     std::atomic<bool> ready_{false};
     render_stop server_stop_;
     std::string backend_name_, renderer_name_, note_;
+    bool live_on_cpu_ = true; // the live backend's on_cpu(): a software GL's REST goes to the CPU backend
     int gl_failures_ = 0; // live renders failed since the last one that worked (live lane)
     static constexpr int gl_failures_before_fallback = 3;
 };

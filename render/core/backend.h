@@ -49,6 +49,9 @@ class backend {
     virtual ~backend() = default;
     virtual std::string name() const = 0;     // "cpu" or "gl"
     virtual std::string renderer() const = 0; // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+    // Whether its work runs on the CPU's cores (the CPU backend, a software
+    // GL such as llvmpipe) rather than on a device of its own.
+    virtual bool on_cpu() const { return true; }
     virtual frame render(const render_request& rq) = 0;
 
     // The frame tone-mapped as tonemap_caustics(f.e, f.e_flat, d) does it, as

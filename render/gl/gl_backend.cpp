@@ -317,6 +317,7 @@ gl_backend::~gl_backend() {
 }
 
 std::string gl_backend::renderer() const { return impl_->ctx.renderer(); }
+bool gl_backend::on_cpu() const { return impl_->ctx.software(); }
 
 frame gl_backend::render(const render_request& rq) { return impl_->run_frame(rq, nullptr, nullptr); }
 

@@ -33,6 +33,7 @@ class gl_backend : public backend {
 
     std::string name() const override { return "gl"; }
     std::string renderer() const override; // GL_RENDERER, OpenGL GL_VERSION
+    bool on_cpu() const override;          // a software device or llvmpipe
     frame render(const render_request& rq) override;
 
     // The frame tone-mapped on the GPU exactly as tonemap_caustics() does it

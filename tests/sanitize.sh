@@ -16,7 +16,10 @@
 #   two_viewers_see_the_same_frames: 10 frames in common in a fixed time;
 #   sigterm_while_streaming: a 320^2 exact render answered within the 5 s
 #   grace period; browser: frames within 15 s; server.fair.a_calm_pond_*:
-#   a calm viewer's fps beside heavy work, 75% of its own). A Debug ASan build runs
+#   a calm viewer's fps beside heavy work, 75% of its own; server.fair.
+#   absurd_work_*: a refusal within 2 s, 2.42 s sanitized beside another
+#   test; sigterm_stops_a_heavy_live_pond: exit within grace + 1 s, 3.03 s
+#   sanitized: both passed sanitized alone, 2026-12-16). A Debug ASan build runs
 #   5-20x slower, so they fail on speed alone (2026-12-16: no sanitizer
 #   report in any of them, docs/reliability.md). Every other server test,
 #   the fault tests and the fuzz replays run sanitized.
@@ -32,5 +35,5 @@ grep -q 'add_subdirectory(fuzz)' tests/CMakeLists.txt ||
 cmake --preset asan -DPOND_BUILD_TESTS=ON "${hook[@]}" >/dev/null
 cmake --build --preset asan -j "${POND_JOBS:-$(nproc)}"
 speed='^deploy|^server\.soak$|^server\.py\.(slow_viewer_does_not_slow_others|two_viewers_see_the_same_frames)$'
-speed+='|^server\.fault\.sigterm_while_streaming$|^browser$|^server\.fair\.a_calm_pond_keeps_its_frames$'
+speed+='|^server\.fault\.sigterm_while_streaming$|^browser$|^server\.fair\.(a_calm_pond_keeps_its_frames|absurd_work_is_refused_at_once|sigterm_stops_a_heavy_live_pond)$'
 ctest --preset asan -j "${POND_CTEST_JOBS:-2}" -E "$speed" "$@"

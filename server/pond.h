@@ -105,6 +105,11 @@ class live_pond {
     // (time_point::max() when still or unwatched), and a frame's cost.
     steady_clock::time_point render_due() const { return render_due_; }
     double cost_ms() const { return cost_ms_.load(); }
+    // Its lane's thread only: the yield rule's memory. A pond yields at most
+    // once for a frame: held back for one cheaper pond's frame, it renders
+    // next, however soon that pond is due again.
+    bool has_yielded() const { return yielded_due_ == render_due_; }
+    void note_yield() { yielded_due_ = render_due_; }
     // For the registry's sweep: when the last viewer left (nullopt: has viewers).
     std::optional<steady_clock::time_point> empty_since() const;
 
@@ -171,6 +176,7 @@ class live_pond {
     std::atomic<lane> lane_{lane::live};
     std::atomic<bool> moving_{true}; // not a still pond: it renders at its fps
     steady_clock::time_point render_due_ = steady_clock::time_point::max(); // its lane's thread only
+    steady_clock::time_point yielded_due_{}; // the render_due_ it last yielded at; its lane's thread only
     steady_clock::time_point fps_window_start_{};
     int fps_window_frames_ = 0;
     double window_cost_s_ = 0; // render + encode seconds in the current window

@@ -10,6 +10,7 @@
 #include <algorithm>
 
 #ifdef __linux__
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -19,15 +20,23 @@ namespace pond {
 namespace {
 
 // The calling thread, and every thread it makes from now on (its CPU pool),
-// at a low CPU priority: nice 10, a CFS weight of 110 against the live
-// lane's 1024, so a live pond that wakes runs at once while the background
-// still gets about a tenth of a busy machine (at nice 19, weight 15, a
-// 5 s REST render met its 30 s deadline beside a compile on both cores).
-// Raising the nice value needs no privilege. Linux only; elsewhere a no-op.
-constexpr int background_nice = 10;
+// at the lowest CPU priority: SCHED_IDLE. A live-lane thread that wakes
+// (the live lane itself, its pool, llvmpipe's threads) then takes the core
+// at once. Nice 10 was not enough: on an EEVDF kernel (Linux 6.6 on) a
+// waking task does not preempt a running one of lower weight before that
+// one's slice is out, and a live frame wakes threads many times (pool
+// hand-offs, llvmpipe's tiles): a calm 256² viewer kept 65-86% of its fps
+// beside a 1024² pond in the background lane at nice 10, 65-77% at nice
+// 19, 89-101% at SCHED_IDLE (test_fair.py a_calm_pond_keeps_its_frames).
+// The price: the background gets only time that no other thread of the
+// machine wants; on a machine kept busy by other work a REST render meets
+// its deadline (503). Needs no privilege. Linux only; elsewhere a no-op.
 void lower_this_thread_priority() {
 #ifdef __linux__
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), background_nice);
+    sched_param none{};
+    none.sched_priority = 0;
+    if (sched_setscheduler(0, SCHED_IDLE, &none) != 0) // 0: the calling thread
+        setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
 #endif
 }
 
@@ -124,18 +133,28 @@ std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, stead
         // took time to render, and an impulse added meanwhile must not lie in
         // the future of this pond's frame.
         auto now = steady_clock::now();
-        // A frame is not preempted: a pond does not start one that would
-        // still be running when a pond served less than it (earlier in the
-        // order) is due. It renders in the gaps; the other keeps its fps.
+        // A frame is not preempted: a pond that has used more than an equal
+        // part of the lane does not start one that would still be running
+        // when a pond served less than it (earlier in the order) is due. It
+        // renders in the gaps; the other keeps its fps. It yields once a
+        // frame, and a pond within its equal part never: a pond that is
+        // always due (a flood asking 60 fps, a new pond whose share reads 0
+        // until it is first measured) would otherwise hold the others back
+        // for a second (a calm viewer got no frame for 1.0 s when a flood
+        // began).
         bool may_render = true;
-        auto horizon = now + std::chrono::duration_cast<steady_clock::duration>(
-                                 std::chrono::duration<double, std::milli>(p->cost_ms()));
-        for (std::size_t q = 0; q < k && may_render; ++q) {
-            auto due = mine[q]->render_due();
-            if (due > now && due < horizon) {
-                may_render = false;
-                next_wake = std::min(next_wake, due);
+        const double equal_part = 1.0 / static_cast<double>(mine.size());
+        if (p->share() > equal_part && !p->has_yielded()) {
+            auto horizon = now + std::chrono::duration_cast<steady_clock::duration>(
+                                     std::chrono::duration<double, std::milli>(p->cost_ms()));
+            for (std::size_t q = 0; q < k && may_render; ++q) {
+                auto due = mine[q]->render_due();
+                if (due > now && due < horizon) {
+                    may_render = false;
+                    next_wake = std::min(next_wake, due);
+                }
             }
+            if (!may_render) p->note_yield();
         }
         live_pond::step_result r = p->step(b, now, next_wake, &server_stop_, may_render);
         failed += r == live_pond::step_result::failed;

@@ -34,7 +34,7 @@ struct server_limits {
     double rest_max_pairs = 5e8;              // REST: exact / reference cell x floor-point pairs
     double live_max_source_cells = 1.5e9;     // a live pond's scene (scene messages)
     double live_max_pairs = 1e8;
-    double live_slice_ms = 40;                // a live pond whose frames cost more renders in the background lane
+    double live_slice_ms = 25;                // a live pond whose frames cost more renders in the background lane
     int error_burst = 20;                     // this many invalid messages ...
     double error_window_s = 10;               // ... within this window close the connection
     double pond_linger_s = 60;                // a pond without viewers lives this long

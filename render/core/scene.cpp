@@ -200,6 +200,10 @@ void apply_camera(camera_desc& c, const json& j, const std::string& p) {
     }
 }
 
+// The rules of one impulse's numbers (x and y are checked against the
+// pond's width in validate_scene()).
+constexpr range impulse_xy{-INFINITY, INFINITY}, impulse_t{0, 1e9}, impulse_strength{-100, 100};
+
 std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
     if (!v.is_array()) throw scene_error(path, "must be an array, got " + type_name(v));
     if (v.size() > scene_limits::max_impulses)
@@ -207,21 +211,25 @@ std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
                                     " impulses, got " + std::to_string(v.size()));
     std::vector<impulse> out;
     out.reserve(v.size());
+    // A path is made only for an error: 16384 impulses parse in a few ms,
+    // not tens, and a refusal of too much work comes at once.
+    auto where = [&](std::size_t i) { return path + "[" + std::to_string(i) + "]"; };
     for (std::size_t i = 0; i < v.size(); ++i) {
-        std::string ip = path + "[" + std::to_string(i) + "]";
         impulse im;
         bool has_x = false, has_y = false;
-        for (auto& [k, x] : object(v[i], ip).items()) {
-            std::string kp = join(ip, k);
-            // Position is checked against the pond's width in validate_scene().
-            if (k == "x") im.x = number(x, kp, {-INFINITY, INFINITY}), has_x = true;
-            else if (k == "y") im.y = number(x, kp, {-INFINITY, INFINITY}), has_y = true;
-            else if (k == "t") im.t = number(x, kp, {0, 1e9});
-            else if (k == "strength") im.strength = number(x, kp, {-100, 100});
-            else unknown(kp);
+        try {
+            for (auto& [k, x] : object(v[i], "").items()) {
+                if (k == "x") im.x = number(x, k, impulse_xy), has_x = true;
+                else if (k == "y") im.y = number(x, k, impulse_xy), has_y = true;
+                else if (k == "t") im.t = number(x, k, impulse_t);
+                else if (k == "strength") im.strength = number(x, k, impulse_strength);
+                else unknown(k);
+            }
+        } catch (const scene_error& e) {
+            throw scene_error(join(where(i), e.path()), e.reason());
         }
-        if (!has_x) throw scene_error(join(ip, "x"), "is required");
-        if (!has_y) throw scene_error(join(ip, "y"), "is required");
+        if (!has_x) throw scene_error(join(where(i), "x"), "is required");
+        if (!has_y) throw scene_error(join(where(i), "y"), "is required");
         out.push_back(im);
     }
     return out;
@@ -276,13 +284,34 @@ void apply(scene& s, const json& j, const parse_options& opt) {
 } // namespace
 
 void validate_scene(const scene& s, const parse_options& opt) {
-    // Re-run every per-field rule through the JSON form, then the cross-field ones.
+    // Re-run every per-field rule through the JSON form, then the cross-field
+    // ones. The impulses are checked here by the same rules without a JSON
+    // copy of each (the error, when there is one, is parse_impulses' own).
+    scene head = s;
+    head.impulses.clear();
     scene check;
-    apply(check, to_json(s), opt);
+    apply(check, to_json(head), opt);
+    if (s.impulses.size() > scene_limits::max_impulses)
+        throw scene_error("impulses", "at most " + std::to_string(scene_limits::max_impulses) + " impulses, got " +
+                                          std::to_string(s.impulses.size()));
+    auto ok = [](double x, range r) { return std::isfinite(x) && r.contains(x); };
+    for (std::size_t i = 0; i < s.impulses.size(); ++i) {
+        const impulse& im = s.impulses[i];
+        if (ok(im.x, impulse_xy) && ok(im.y, impulse_xy) && ok(im.t, impulse_t) && ok(im.strength, impulse_strength))
+            continue;
+        json one = json::array();
+        one.push_back({{"x", im.x}, {"y", im.y}, {"t", im.t}, {"strength", im.strength}});
+        try {
+            parse_impulses(one, "impulses");
+        } catch (const scene_error& e) { // its path names impulses[0]: name this one
+            throw scene_error("impulses[" + std::to_string(i) + "]" + e.path().substr(std::string("impulses[0]").size()),
+                              e.reason());
+        }
+    }
+    const range inside{0, s.width};
     for (std::size_t i = 0; i < s.impulses.size(); ++i) {
         const impulse& im = s.impulses[i];
         std::string ip = "impulses[" + std::to_string(i) + "]";
-        range inside{0, s.width};
         if (!inside.contains(im.x))
             throw scene_error(ip + ".x", "must be inside the pond, in " + inside.text() + ", got " +
                                              shown(json(im.x)));

@@ -31,6 +31,9 @@ services:
     environment:
       # cpu: without a GPU, `auto` would pick GL on llvmpipe, far slower (docs/deploy.md)
       POND_BACKEND: ${POND_BACKEND:-cpu}
+      # The token, from deploy/.env (copy deploy/env.example). Unset, the server
+      # makes one at start and logs the URL that carries it (compose logs pond).
+      POND_TOKEN: ${POND_TOKEN:-}
     ports:
       - "${POND_PORT:-8080}:8080"
 
@@ -39,6 +42,7 @@ services:
     profiles: [gpu]
     environment:
       POND_BACKEND: gl
+      POND_TOKEN: ${POND_TOKEN:-}
     ports:
       - "${POND_GPU_PORT:-8081}:8080"
     deploy:

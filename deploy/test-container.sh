@@ -93,12 +93,16 @@ size_mb=$(awk -v b="$size_bytes" 'BEGIN { printf "%.0f", b / 1e6 }')
 # shown on failure.
 port=${POND_TEST_PORT:-$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')}
 base_url="http://127.0.0.1:$port"
+# As the image runs it: on 0.0.0.0, so a token is required (given here, as
+# the manifests give it from a Secret or .env).
+token=$("$py" -c 'import secrets; print(secrets.token_hex(16))')
+auth=(-H "Authorization: Bearer $token")
 t0=$(now)
 podman run -d --name "$name" --runtime runc --cgroup-manager cgroupfs \
   --ulimit nofile=1024:1024 --ulimit nproc=1024:1024 --network host \
   --read-only --tmpfs /tmp:rw,size=64m,mode=1777 --cap-drop ALL --security-opt no-new-privileges \
-  -e "POND_PORT=$port" \
-  "$image" serve --listen "127.0.0.1:$port" --web /opt/pond/web >/dev/null 2>>"$work/podman.log"
+  -e "POND_PORT=$port" -e "POND_TOKEN=$token" \
+  "$image" serve --listen "0.0.0.0:$port" --web /opt/pond/web >/dev/null 2>>"$work/podman.log"
 
 ready=""
 for _ in $(seq 1 300); do
@@ -113,8 +117,16 @@ say "ready on $base_url after $ready_s s"
 
 curl -fsS -o /dev/null --max-time 5 "$base_url/livez" || fail "/livez"
 
+# --- the token: none, 401; the page and the probes stay open
+code=$(curl -sS -o /dev/null -w '%{http_code}' --max-time 10 "$base_url/api/v1/render?grid=8")
+[[ "$code" == 401 ]] || fail "GET /api/v1/render without the token: $code, not 401"
+code=$(curl -sS -o /dev/null -w '%{http_code}' --max-time 10 "$base_url/")
+[[ "$code" == 200 ]] || fail "GET / (the page): $code, not 200"
+podman logs "$name" 2>&1 | grep -q "token on" || fail "the server's log does not say the token is on"
+say "token: 401 without it on /api/v1/render, the page open"
+
 # --- one frame over REST
-curl -fsS --max-time 60 -o "$work/frame.png" "$base_url/api/v1/render?grid=64&format=png" \
+curl -fsS "${auth[@]}" --max-time 60 -o "$work/frame.png" "$base_url/api/v1/render?grid=64&format=png" \
   || fail "GET /api/v1/render?grid=64&format=png"
 sig=$(head -c 8 "$work/frame.png" | od -An -tx1 | tr -d ' \n')
 [[ "$sig" == 89504e470d0a1a0a ]] || fail "REST render is not a PNG (starts $sig)"
@@ -123,7 +135,7 @@ say "REST frame: PNG, $rest_bytes bytes"
 
 # --- one frame over WebSocket
 ws_line=$("$py" "$root/tests/deploy/ws_frame.py" --frames 1 --timeout 30 \
-  "ws://127.0.0.1:$port/ws?pond=container-test") || fail "WebSocket frame"
+  "ws://127.0.0.1:$port/ws?pond=container-test&token=$token") || fail "WebSocket frame"
 say "WebSocket frame: $ws_line"
 
 # --- the image's HEALTHCHECK, run once by hand (no systemd timer here)

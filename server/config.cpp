@@ -88,6 +88,10 @@ void apply_file(server_config& c, const std::string& path) {
         if (k == "listen") parse_listen(c, read_str(j, "listen", path), w);
         else if (k == "backend") check_backend(c.backend = read_str(j, "backend", path), w);
         else if (k == "token") c.token = read_str(j, "token", path);
+        else if (k == "no_auth") {
+            if (!v.is_boolean()) fail(w, "must be true or false");
+            c.no_auth = v.get<bool>();
+        }
         else if (k == "web_dir") c.web_dir = read_str(j, "web_dir", path);
         else if (k == "threads") read_num(j, "threads", c.threads, 1, 64, path);
         else if (k == "allowed_origins") {
@@ -151,16 +155,20 @@ const char* env(const char* name) {
 
 std::string server_usage() {
     return "usage: pond serve [--config FILE] [--listen HOST:PORT] [--backend auto|gl|cpu]\n"
-           "                  [--token T] [--web DIR] [--allow-origin ORIGIN]... [--threads N]\n"
-           "                  [--max-viewers N] [--fps N]\n"
-           "  --config FILE     JSON file: {listen, backend, token, web_dir, threads,\n"
+           "                  [--token T | --no-auth] [--web DIR] [--allow-origin ORIGIN]...\n"
+           "                  [--threads N] [--max-viewers N] [--fps N]\n"
+           "  --config FILE     JSON file: {listen, backend, token, no_auth, web_dir, threads,\n"
            "                    allowed_origins: [..], limits: {..}} (docs/server.md)\n"
            "  --listen          address to bind, default 127.0.0.1:8080; port 0 picks one\n"
            "  --backend         renderer: auto (GL when a context can be made), gl, cpu\n"
-           "  --token           shared token required on /api/*, /metrics and /ws\n"
+           "  --token           shared token required on /api/*, /metrics and /ws; without\n"
+           "                    one, a bind beyond loopback makes a random token and logs\n"
+           "                    the URL that carries it\n"
+           "  --no-auth         beyond loopback, no token: anyone who reaches the port may\n"
+           "                    render and join any pond (logged as a warning)\n"
            "  --web             static web client served at /, default ./web\n"
            "  --allow-origin    WebSocket Origin allowed besides the same host ('*': any)\n"
-           "environment: POND_CONFIG POND_LISTEN POND_BACKEND POND_TOKEN POND_WEB_DIR\n"
+           "environment: POND_CONFIG POND_LISTEN POND_BACKEND POND_TOKEN POND_NO_AUTH=1 POND_WEB_DIR\n"
            "             POND_ALLOWED_ORIGINS (comma separated) POND_THREADS POND_MAX_VIEWERS\n";
 }
 
@@ -182,6 +190,12 @@ server_config load_server_config(int argc, char** argv) {
     if (auto* v = env("POND_LISTEN")) parse_listen(c, v, "POND_LISTEN");
     if (auto* v = env("POND_BACKEND")) check_backend(c.backend = v, "POND_BACKEND");
     if (auto* v = env("POND_TOKEN")) c.token = v;
+    if (auto* v = env("POND_NO_AUTH")) {
+        std::string b = v;
+        if (b == "1" || b == "true") c.no_auth = true;
+        else if (b == "0" || b == "false") c.no_auth = false;
+        else fail("POND_NO_AUTH", "must be 1, true, 0 or false, got '" + b.substr(0, 40) + "'");
+    }
     if (auto* v = env("POND_WEB_DIR")) c.web_dir = v;
     if (auto* v = env("POND_ALLOWED_ORIGINS")) c.allowed_origins = split_commas(v);
     if (auto* v = env("POND_THREADS")) c.threads = static_cast<int>(parse_int(v, "POND_THREADS", 1, 64));
@@ -195,6 +209,7 @@ server_config load_server_config(int argc, char** argv) {
         else if (a == "--listen") parse_listen(c, value(i), "--listen");
         else if (a == "--backend") check_backend(c.backend = value(i), "--backend");
         else if (a == "--token") c.token = value(i);
+        else if (a == "--no-auth") c.no_auth = true;
         else if (a == "--web") c.web_dir = value(i);
         else if (a == "--threads") c.threads = static_cast<int>(parse_int(value(i), a, 1, 64));
         else if (a == "--max-viewers")
@@ -209,6 +224,7 @@ server_config load_server_config(int argc, char** argv) {
         else fail(a, "unknown option (pond serve --help)");
     }
     if (c.limits.default_fps > c.limits.max_fps) c.limits.default_fps = c.limits.max_fps;
+    if (c.no_auth && !c.token.empty()) fail("--no-auth", "cannot go with a token (--token, POND_TOKEN or the file's token): give one or the other");
     return c;
 }
 

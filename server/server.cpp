@@ -16,15 +16,68 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <random>
 #include <thread>
 
-namespace pond {
+#include <unistd.h>
 
-int run_server(const server_config& cfg) {
-    if (cfg.show_help) {
+namespace pond {
+namespace {
+
+// 128 bits from the OS's random source, as 32 hex digits.
+std::string random_token() {
+    std::random_device rd; // libstdc++ on Linux: getrandom / /dev/urandom
+    std::string t;
+    static const char* hex = "0123456789abcdef";
+    for (int i = 0; i < 4; ++i) {
+        std::uint32_t w = rd();
+        for (int k = 0; k < 8; ++k, w >>= 4) t.push_back(hex[w & 15]);
+    }
+    return t;
+}
+
+// No open server on a network by default (docs/server.md "Who may connect"):
+// a bind beyond loopback without a token gets a random one, unless --no-auth.
+// Says how the server is guarded, for the "listening on" line.
+std::string decide_auth(server_config& c, const net::ip::address& addr, bool& generated) {
+    generated = false;
+    if (!c.token.empty()) return "token on";
+    if (addr.is_loopback()) return "token off (loopback)";
+    if (c.no_auth) {
+        log_line("warning: --no-auth on " + addr.to_string() +
+                 ": no token; anyone who reaches this port may render and join any pond");
+        return "token off (--no-auth)";
+    }
+    c.token = random_token();
+    generated = true;
+    return "token on (generated)";
+}
+
+std::string url_host(const net::ip::address& a) {
+    if (a.is_unspecified()) { // every address of the machine: name it
+        char name[256] = {};
+        if (gethostname(name, sizeof name - 1) == 0 && name[0]) return name;
+        return "localhost";
+    }
+    return a.is_v6() ? "[" + a.to_string() + "]" : a.to_string();
+}
+
+} // namespace
+
+int run_server(const server_config& given) {
+    if (given.show_help) {
         std::cout << server_usage();
         return 0;
     }
+    server_config cfg = given;
+    boost::system::error_code aec;
+    const auto bind_addr = net::ip::make_address(cfg.host, aec);
+    if (aec) {
+        log_line("error: --listen: '" + cfg.host + "' is not an IP address");
+        return 1;
+    }
+    bool token_generated = false;
+    const std::string auth = decide_auth(cfg, bind_addr, token_generated);
     net::io_context ioc{cfg.threads};
     auto state = std::make_shared<server_state>(cfg);
 
@@ -49,10 +102,7 @@ int run_server(const server_config& cfg) {
 
     std::shared_ptr<listener> lst;
     try {
-        boost::system::error_code ec;
-        auto addr = net::ip::make_address(cfg.host, ec);
-        if (ec) throw std::runtime_error("--listen: '" + cfg.host + "' is not an IP address");
-        lst = std::make_shared<listener>(ioc, tcp::endpoint{addr, cfg.port}, state);
+        lst = std::make_shared<listener>(ioc, tcp::endpoint{bind_addr, cfg.port}, state);
     } catch (const std::exception& e) {
         log_line("error: cannot listen on " + cfg.host + ":" + std::to_string(cfg.port) + ": " + e.what());
         return 1;
@@ -61,7 +111,11 @@ int run_server(const server_config& cfg) {
     std::string shown_host = ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
     // Tests and scripts parse this line for the port (--listen HOST:0).
     log_line("listening on http://" + shown_host + ":" + std::to_string(ep.port()) + " (backend " + cfg.backend +
-             ", token " + (cfg.token.empty() ? "off" : "on") + ", " + std::to_string(cfg.threads) + " threads)");
+             ", " + auth + ", " + std::to_string(cfg.threads) + " threads)");
+    if (token_generated)
+        log_line("token: none was given and the address is not loopback, so one was made; open http://" +
+                 url_host(ep.address()) + ":" + std::to_string(ep.port()) + "/?token=" + cfg.token +
+                 " (or send 'Authorization: Bearer " + cfg.token + "'; set --token or POND_TOKEN to choose it)");
 
     std::atomic<int> exit_code{0};
     std::mutex stop_mu;

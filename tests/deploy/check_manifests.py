@@ -77,6 +77,11 @@ def check_common(name, docs):
     check(f"{name}: both Services select the Deployment's pods",
           {"pond", "pond-by-name"} <= set(services)
           and all(s["spec"]["selector"] == sel for s in services.values()))
+    env = {e["name"]: e for e in c.get("env", [])}
+    ref = env.get("POND_TOKEN", {}).get("valueFrom", {}).get("secretKeyRef", {})
+    check(f"{name}: POND_TOKEN from a Secret (pond-token, key token), not optional",
+          ref.get("name") == "pond-token" and ref.get("key") == "token" and not ref.get("optional", False))
+    check(f"{name}: the server is not told --no-auth", "--no-auth" not in c.get("args", []))
     (hpa,) = docs["HorizontalPodAutoscaler"]
     check(f"{name}: HPA scales the Deployment",
           hpa["spec"]["scaleTargetRef"]["name"] == dep["metadata"]["name"]
@@ -99,6 +104,8 @@ def main():
     check("compose: pond-gpu reserves an nvidia device, in profile gpu",
           devs[0]["driver"] == "nvidia" and "gpu" in devs[0]["capabilities"] and gpu_svc["profiles"] == ["gpu"])
     check("compose: pond has no profile (starts by default)", "profiles" not in compose["services"]["pond"])
+    check("compose: both services take POND_TOKEN from the environment (.env)",
+          all(compose["services"][n]["environment"].get("POND_TOKEN") == "${POND_TOKEN:-}" for n in ("pond", "pond-gpu")))
     print(f"check_manifests: {failures} failed")
     return 1 if failures else 0
 

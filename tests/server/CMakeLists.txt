@@ -41,7 +41,8 @@ if(POND_SYSTEM_PYTHON)
             bad_inputs_get_errors_and_the_server_keeps_serving slow_viewer_does_not_slow_others
             sigterm_closes_viewers_going_away sigterm_does_not_wait_for_a_viewer_that_stopped_reading
             rest_render_matches_pond_render
-            examples_and_schemas_match_the_server ack_flow_control_holds_frames head_answers_headers_only)
+            examples_and_schemas_match_the_server ack_flow_control_holds_frames head_answers_headers_only
+            a_network_bind_needs_a_token_by_default)
     add_test(NAME server.py.${t}
              COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ws.py
                      --server $<TARGET_FILE:pond-server> ${cli_arg} ${t})

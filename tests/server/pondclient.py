@@ -99,7 +99,7 @@ class Server:
         while True:
             eof = self._eof.is_set()  # before the scan: every line is in the log once it is set
             for line in list(self.log):
-                m = re.search(r"listening on http://127\.0\.0\.1:(\d+)", line)
+                m = re.search(r"listening on http://(?:\[[0-9a-fA-F:]+\]|[0-9.]+):(\d+)", line)  # the client uses 127.0.0.1
                 if m:
                     return int(m.group(1))
             if eof:

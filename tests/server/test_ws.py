@@ -6,6 +6,7 @@ import argparse
 import asyncio
 import json
 import os
+import re
 import signal
 import sys
 import tempfile
@@ -422,6 +423,69 @@ async def examples_and_schemas_match_the_server():
             print(f"{name:28} -> {e['message']}")
     finally:
         assert s.stop()[0] == 0
+
+
+def a_network_bind_needs_a_token_by_default():
+    """Issue 19: a bind beyond loopback without a token makes a random one and
+    logs the URL that carries it; /api/*, /metrics and /ws need it, /livez,
+    /readyz and the page do not. --no-auth opens it, with a warning; with a
+    token as well it is refused at start. Loopback stays open (every other
+    test)."""
+    import subprocess
+    import urllib.error
+
+    def status(url, headers=None):
+        try:
+            return http(urllib.request.Request(url, headers=headers or {}))[0].status
+        except urllib.error.HTTPError as e:
+            return e.code
+
+    s = server("--listen", "0.0.0.0:0")
+    try:
+        line = next(l for l in s.log if "token:" in l)
+        m = re.search(r"open http://[^/\s]+:(\d+)/\?token=([0-9a-f]{32}) ", line)
+        assert m and int(m.group(1)) == s.port, line
+        token = m.group(2)
+        assert any("token on (generated)" in l for l in s.log), s.log
+        print("logged:", line.strip().split("pond serve: ")[-1][:90] + "...")
+        for path in ("/api/v1/render?grid=8", "/api/v1/ponds", "/metrics"):
+            st = status(s.url + path)
+            assert st == 401, (path, st)
+            assert status(s.url + path + ("&" if "?" in path else "?") + "token=" + token) == 200, path
+            assert status(s.url + path, {"Authorization": "Bearer " + token}) == 200, path
+            assert status(s.url + path, {"Authorization": "Bearer " + "0" * 32}) == 401, path
+        for path in ("/livez", "/readyz"):
+            assert status(s.url + path) == 200, path
+
+        async def ws():
+            ws = await connect(s.ws_url + "?pond=p")
+            await ws.send(json.dumps({"type": "hello", "version": 1}))
+            e = json.loads(await within(ws.recv(), 10, "the answer to a hello without the token"))
+            assert e["type"] == "error" and e["code"] == "unauthorized", e
+            await ws.close()
+            v = await Viewer.join(s, pond="p", token=token)
+            await v.next_frame()
+            await v.close()
+        asyncio.run(ws())
+        print("401 without it on /api/v1/render, /api/v1/ponds, /metrics and /ws; 200 with it; probes open")
+    finally:
+        assert s.stop()[0] == 0
+
+    s = server("--listen", "0.0.0.0:0", "--no-auth")
+    try:
+        assert any("warning: --no-auth" in l for l in s.log), s.log
+        assert any("token off (--no-auth)" in l for l in s.log), s.log
+        assert status(s.url + "/api/v1/render?grid=8") == 200
+        print("--no-auth: open, with a warning in the log")
+    finally:
+        assert s.stop()[0] == 0
+
+    for extra, env, word in ((["--no-auth", "--token", "t"], {}, "--no-auth"),
+                             (["--listen", "0.0.0.0:0"], {"POND_NO_AUTH": "yes"}, "POND_NO_AUTH")):
+        r = subprocess.run([ARGS.server, *extra], capture_output=True, text=True, timeout=20,
+                           env={**os.environ, **env})
+        assert r.returncode != 0 and word in r.stderr, (extra, r.returncode, r.stderr)
+        print(f"{' '.join(extra)} {env or ''}: exit {r.returncode}: {r.stderr.strip().splitlines()[-1]}")
 
 
 def main():

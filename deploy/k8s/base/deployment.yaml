@@ -47,6 +47,16 @@ spec:
           imagePullPolicy: IfNotPresent
           args: ["serve", "--listen", "0.0.0.0:8080", "--web", "/opt/pond/web"]
           env:
+            # The token every replica shares (a browser's page and its /ws may
+            # reach different replicas). Without it a pod on 0.0.0.0 would make
+            # one of its own; without the Secret the pod does not start. Make it
+            # once: kubectl create secret generic pond-token \
+            #            --from-literal=token="$(openssl rand -hex 16)"
+            - name: POND_TOKEN
+              valueFrom:
+                secretKeyRef:
+                  name: pond-token
+                  key: token
             # CPU nodes: the CPU backend. `auto` would pick GL on Mesa's llvmpipe,
             # 25x slower here (pond bench, splat at grid 256: 43 ms vs 1082 ms).
             - name: POND_BACKEND

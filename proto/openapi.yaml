@@ -1,14 +1,18 @@
 # openapi.yaml: the REST API of the Pond render server (`pond serve`).
-openapi: 3.0.3
+openapi: 3.1.0
 info:
   title: Pond render server
   version: "1"
   description: |
     Renders caustics of a pond (Trendall & Stewart, EGWR 2000) and serves the
     shared live ponds of the WebSocket protocol (proto/ws/README.md).
-    When the server runs with --token, /api/* and /metrics need
-    `Authorization: Bearer TOKEN` (or `?token=`); /livez, /readyz and the web
-    client do not. Every response says which method and backend ran in
+    When the server has a token (--token or POND_TOKEN; or, on an address
+    beyond loopback without one, a random token it makes at start and logs
+    with the URL that carries it, unless --no-auth: docs/server.md), /api/*
+    and /metrics need `Authorization: Bearer TOKEN` (or `?token=`), and /ws
+    the token in its query or hello; /livez, /readyz and the web client do
+    not. Checked by a real validator (tests/browser/openapi.test.mjs), the
+    server's answers against it. Every response says which method and backend ran in
     X-Pond-Method and X-Pond-Backend (renders). Errors are JSON:
     {"error":{"code","message","field"}}; `message` reads "<field>: <reason>".
     Limits: bodies <= 1 MiB (413), REST grid <= 2048, 100 impulses/s per

@@ -1,6 +1,7 @@
 // scene.cpp: JSON <-> scene, with a validator whose every message names the
 // field path and the reason. The same rules are published in
 // proto/scene.schema.json (tests/core/schema_test holds the two together).
+// Over 400 lines: every field's rule and message is here, in one place.
 #include "scene.h"
 
 #include "pattern.h"

@@ -9,6 +9,9 @@
 #
 #   tests/fuzz/run.sh                       # every target, 30 s each
 #   POND_FUZZ_SECONDS=300 tests/fuzz/run.sh scene npy
+#   POND_FUZZ_RUNS=10000000 POND_FUZZ_SECONDS=3600 tests/fuzz/run.sh npy
+#                          # the long run: stop at 1e7 executions (or the time)
+#   POND_FUZZ_SUMMARY=build/fuzz/summary-a.txt ...   # two runs side by side
 #
 # Exit status: 0 when no target crashed, 1 otherwise. A summary table is
 # printed and kept in build/fuzz/summary.txt.
@@ -35,7 +38,9 @@ CC=clang-14 CXX=clang++-14 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   "-DCMAKE_CXX_FLAGS=$flags" "${hook[@]}" >/dev/null
 cmake --build "$build" -j "${POND_FUZZ_JOBS:-2}" --target "${targets[@]/#/fuzz_}"
 
-summary=$build/summary.txt
+summary=${POND_FUZZ_SUMMARY:-$build/summary.txt}
+runs=()
+[[ -n ${POND_FUZZ_RUNS:-} ]] && runs=("-runs=$POND_FUZZ_RUNS")
 printf '%-16s %6s %10s %8s %6s %6s %12s %7s\n' target seconds execs exec/s cov ft corpus crashes | tee "$summary"
 failed=0
 for t in "${targets[@]}"; do
@@ -52,7 +57,7 @@ for t in "${targets[@]}"; do
   fi
   start=$(date +%s)
   rc=0
-  "$exe" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$exe" -max_total_time="$seconds" "${runs[@]}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$art/" "${dict[@]}" "$work" "tests/fuzz/corpus/$t" >"$log" 2>&1 || rc=$?
   elapsed=$(( $(date +%s) - start ))
   crashes=0

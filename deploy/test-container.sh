@@ -122,7 +122,8 @@ code=$(curl -sS -o /dev/null -w '%{http_code}' --max-time 10 "$base_url/api/v1/r
 [[ "$code" == 401 ]] || fail "GET /api/v1/render without the token: $code, not 401"
 code=$(curl -sS -o /dev/null -w '%{http_code}' --max-time 10 "$base_url/")
 [[ "$code" == 200 ]] || fail "GET / (the page): $code, not 200"
-podman logs "$name" 2>&1 | grep -q "token on" || fail "the server's log does not say the token is on"
+logs=$(podman logs "$name" 2>&1)
+[[ "$logs" == *"token on"* ]] || fail "the server's log does not say the token is on"
 say "token: 401 without it on /api/v1/render, the page open"
 
 # --- one frame over REST

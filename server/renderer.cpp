@@ -10,7 +10,6 @@
 #include <algorithm>
 
 #ifdef __linux__
-#include <sched.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -20,23 +19,22 @@ namespace pond {
 namespace {
 
 // The calling thread, and every thread it makes from now on (its CPU pool),
-// at the lowest CPU priority: SCHED_IDLE. A live-lane thread that wakes
-// (the live lane itself, its pool, llvmpipe's threads) then takes the core
-// at once. Nice 10 was not enough: on an EEVDF kernel (Linux 6.6 on) a
-// waking task does not preempt a running one of lower weight before that
-// one's slice is out, and a live frame wakes threads many times (pool
-// hand-offs, llvmpipe's tiles): a calm 256² viewer kept 65-86% of its fps
-// beside a 1024² pond in the background lane at nice 10, 65-77% at nice
-// 19, 89-101% at SCHED_IDLE (test_fair.py a_calm_pond_keeps_its_frames).
-// The price: the background gets only time that no other thread of the
-// machine wants; on a machine kept busy by other work a REST render meets
-// its deadline (503). Needs no privilege. Linux only; elsewhere a no-op.
+// at a low CPU priority: nice 10, a CFS weight of 110 against 1024, so that
+// beside other programs the background still gets about a tenth of a busy
+// machine. Against the live lane it does more: it gives way (parallel.h,
+// foreground_scope). A priority alone was not enough on an EEVDF kernel
+// (Linux 6.6 on): a waking thread does not preempt a running one of lower
+// weight before that one's slice is out, and a live frame wakes threads many
+// times (pool hand-offs, llvmpipe's tiles). Beside a 1024² pond in the
+// background lane a calm 256² viewer kept 65-86% of its fps at nice 10,
+// 65-77% at nice 19; SCHED_IDLE gave 89-101% but starved the background
+// beside any busy program (a sanitized CI run: a background pond sent no
+// frame for 30 s while other tests ran). Raising the nice value needs no
+// privilege. Linux only; elsewhere a no-op.
+constexpr int background_nice = 10;
 void lower_this_thread_priority() {
 #ifdef __linux__
-    sched_param none{};
-    none.sched_priority = 0;
-    if (sched_setscheduler(0, SCHED_IDLE, &none) != 0) // 0: the calling thread
-        setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 19);
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), background_nice);
 #endif
 }
 
@@ -192,7 +190,12 @@ void renderer::run_live(std::function<void(const std::string&)> on_failure) {
         }
         auto now = steady_clock::now();
         auto next_wake = now + std::chrono::seconds(1);
-        auto [rendered, failed] = step_ponds(*b, live_pond::lane::live, next_wake);
+        std::pair<int, int> stepped;
+        {
+            foreground_scope fg; // the background lane waits while the live lane renders
+            stepped = step_ponds(*b, live_pond::lane::live, next_wake);
+        }
+        auto [rendered, failed] = stepped;
         if (rendered) gl_failures_ = 0;
         gl_failures_ += failed;
         if (gl_failures_ >= gl_failures_before_fallback && b->name() == "gl") fall_back_to_cpu(b);

@@ -4,7 +4,8 @@
 //     frames are cheap (live_pond::lane::live), the ponds that used the least
 //     of it over the last second first;
 //   - the background lane (limits.rest_threads threads at a low CPU
-//     priority, SCHED_IDLE, with a CPU pool of their own) runs the REST renders, and
+//     priority, nice 10, with a CPU pool of their own, giving way to the live
+//     lane while it renders) runs the REST renders, and
 //     its first thread also steps the ponds whose frames cost more than
 //     limits.live_slice_ms (live_pond::lane::background).
 // So neither a heavy REST render nor a heavy pond takes time from a cheap

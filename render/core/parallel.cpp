@@ -4,6 +4,7 @@
 #include "stop.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <sched.h>
 #include <atomic>
@@ -28,11 +29,20 @@ unsigned thread_budget() {
     return std::max(1u, std::thread::hardware_concurrency());
 }
 
+thread_local bool background_thread = false;
+thread_local bool this_thread_gives_way = false;
+thread_local const render_stop* this_thread_stop = nullptr;
+
 class pool {
   public:
-    pool() {
+    // gives_way: the background pool, whose workers give way to the foreground.
+    explicit pool(bool gives_way = false) {
         unsigned hw = thread_budget();
-        for (unsigned k = 1; k < hw; ++k) workers_.emplace_back([this] { loop(); });
+        for (unsigned k = 1; k < hw; ++k)
+            workers_.emplace_back([this, gives_way] {
+                this_thread_gives_way = gives_way;
+                loop();
+            });
     }
     ~pool() {
         {
@@ -119,12 +129,9 @@ class pool {
     std::atomic<bool> busy_{false};
 };
 
-thread_local bool background_thread = false;
-thread_local const render_stop* this_thread_stop = nullptr;
-
 pool& the_pool() {
     if (background_thread) {
-        static pool background; // made by the first background thread: its workers share its priority
+        static pool background(true); // made by the first background thread: its workers share its priority
         return background;
     }
     static pool p;
@@ -135,7 +142,40 @@ pool& the_pool() {
 
 void parallel_for(int n, const std::function<void(int, int)>& body) { the_pool().run(n, body); }
 int worker_count() { return the_pool().size(); }
-void use_background_pool() { background_thread = true; }
+void use_background_pool() { background_thread = this_thread_gives_way = true; }
+
+// Giving way: while a foreground_scope lives, a background thread that comes
+// to a check waits for it to end. So a live frame has the cores to itself
+// within microseconds to a row's milliseconds, whatever the kernel's
+// scheduler does with priorities, and the background still runs at its
+// (low) priority beside other programs. A wait is at most 200 ms; after one
+// that long the thread runs 20 ms without giving way, so that a foreground
+// that never rests leaves the background about a tenth, not nothing.
+namespace {
+std::atomic<int> foreground_scopes{0};
+std::mutex foreground_m;
+std::condition_variable foreground_cv;
+thread_local std::chrono::steady_clock::time_point free_until{};
+} // namespace
+
+foreground_scope::foreground_scope() { foreground_scopes.fetch_add(1, std::memory_order_acq_rel); }
+foreground_scope::~foreground_scope() {
+    if (foreground_scopes.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        std::lock_guard lk(foreground_m);
+        foreground_cv.notify_all();
+    }
+}
+
+void give_way() {
+    if (!this_thread_gives_way || foreground_scopes.load(std::memory_order_acquire) == 0) return;
+    auto now = std::chrono::steady_clock::now();
+    if (now < free_until) return;
+    std::unique_lock lk(foreground_m);
+    bool ended = foreground_cv.wait_for(lk, std::chrono::milliseconds(200), [] {
+        return foreground_scopes.load(std::memory_order_acquire) == 0;
+    });
+    if (!ended) free_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(20);
+}
 const render_stop* current_stop() { return this_thread_stop; }
 void set_current_stop(const render_stop* s) { this_thread_stop = s; }
 

@@ -24,6 +24,20 @@ int worker_count();
 // lane's pool is never taken by background work.
 void use_background_pool();
 
+// The foreground (a server's live lane, while it renders and encodes a
+// frame): while one of these lives, background threads (a background pool's
+// and the thread that called use_background_pool) pause at their next
+// check_stop() until it ends (parallel.cpp says how long at most).
+class foreground_scope {
+  public:
+    foreground_scope();
+    ~foreground_scope();
+    foreground_scope(const foreground_scope&) = delete;
+    foreground_scope& operator=(const foreground_scope&) = delete;
+};
+// Waits while the foreground renders, on a background thread; else returns at once.
+void give_way();
+
 // A field summed from deposits made in parallel: min(n, workers) chunks of
 // the rows [0, n), each calling rows(out, j_begin, j_end) into its own zeroed
 // n x n field (a deposit may land on any row), then the chunks added in

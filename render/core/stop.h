@@ -76,8 +76,11 @@ class render_stop {
 // sets it for the frame; parallel_for hands it to its workers).
 const render_stop* current_stop();
 void set_current_stop(const render_stop* s);
-// check() of the current render's switch, if it has one.
+void give_way(); // parallel.h: a background thread waits here while the foreground renders
+// check() of the current render's switch, if it has one; a background
+// render also gives way to the foreground here.
 inline void check_stop() {
+    give_way();
     if (const render_stop* s = current_stop()) s->check();
 }
 

@@ -3,7 +3,8 @@
 # project compiled with -fsanitize=fuzzer-no-link,address,undefined; no GL,
 # no server sessions; only the fuzz targets are built) and runs each target
 # for a bounded time. New inputs go to build/fuzz/corpus/<target>/ (the seeds
-# in tests/fuzz/corpus/ stay small); every crashing, leaking, timing-out or
+# in tests/fuzz/corpus/ are real examples plus the inputs of the long run
+# that reach new edges: docs/reliability.md); every crashing, leaking, timing-out or
 # OOM input is copied to tests/fuzz/regressions/<target>/, which the normal
 # build replays under CTest (fuzz.replay.<target>).
 #

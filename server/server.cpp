@@ -39,8 +39,7 @@ std::string random_token() {
 // No open server on a network by default (docs/server.md "Who may connect"):
 // a bind beyond loopback without a token gets a random one, unless --no-auth.
 // Says how the server is guarded, for the "listening on" line.
-std::string decide_auth(server_config& c, const net::ip::address& addr, bool& generated) {
-    generated = false;
+std::string decide_auth(server_config& c, const net::ip::address& addr) {
     if (!c.token.empty()) return "token on";
     if (addr.is_loopback()) return "token off (loopback)";
     if (c.no_auth) {
@@ -49,7 +48,6 @@ std::string decide_auth(server_config& c, const net::ip::address& addr, bool& ge
         return "token off (--no-auth)";
     }
     c.token = random_token();
-    generated = true;
     return "token on (generated)";
 }
 
@@ -76,8 +74,8 @@ int run_server(const server_config& given) {
         log_line("error: --listen: '" + cfg.host + "' is not an IP address");
         return 1;
     }
-    bool token_generated = false;
-    const std::string auth = decide_auth(cfg, bind_addr, token_generated);
+    const std::string auth = decide_auth(cfg, bind_addr);
+    const bool token_generated = given.token.empty() && !cfg.token.empty();
     net::io_context ioc{cfg.threads};
     auto state = std::make_shared<server_state>(cfg);
 

@@ -47,7 +47,7 @@ struct server_config {
     std::string host = "127.0.0.1";
     unsigned short port = 8080;  // 0 picks a free port (printed on stderr)
     std::string backend = "auto"; // auto | gl | cpu
-    std::string token;            // empty: none given (see auth_mode)
+    std::string token;            // empty: none given (beyond loopback, run_server makes one)
     bool no_auth = false;         // --no-auth: a bind beyond loopback without a token stays open
     std::string web_dir;          // static client; empty: ./web if it exists
     std::vector<std::string> allowed_origins; // empty: same host only; "*": any

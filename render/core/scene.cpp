@@ -81,7 +81,7 @@ std::string shown(const json& v) {
 }
 
 std::string join(const std::string& prefix, const std::string& key) {
-    return prefix.empty() ? key : prefix + "." + key;
+    return prefix.empty() ? key : key.empty() ? prefix : prefix + "." + key;
 }
 
 // An interval [lo, hi], either end open.
@@ -205,6 +205,25 @@ void apply_camera(camera_desc& c, const json& j, const std::string& p) {
 // pond's width in validate_scene()).
 constexpr range impulse_xy{-INFINITY, INFINITY}, impulse_t{0, 1e9}, impulse_strength{-100, 100};
 
+// One impulse; an error's path is relative to it ("x", "t"): the caller
+// names the impulse, and makes that path only for an error.
+impulse parse_impulse(const json& o) {
+    impulse im;
+    bool has_x = false, has_y = false;
+    for (auto& [k, x] : object(o, "").items()) {
+        if (k == "x") im.x = number(x, k, impulse_xy), has_x = true;
+        else if (k == "y") im.y = number(x, k, impulse_xy), has_y = true;
+        else if (k == "t") im.t = number(x, k, impulse_t);
+        else if (k == "strength") im.strength = number(x, k, impulse_strength);
+        else unknown(k);
+    }
+    if (!has_x) throw scene_error("x", "is required");
+    if (!has_y) throw scene_error("y", "is required");
+    return im;
+}
+
+std::string impulse_path(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
 std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
     if (!v.is_array()) throw scene_error(path, "must be an array, got " + type_name(v));
     if (v.size() > scene_limits::max_impulses)
@@ -212,26 +231,12 @@ std::vector<impulse> parse_impulses(const json& v, const std::string& path) {
                                     " impulses, got " + std::to_string(v.size()));
     std::vector<impulse> out;
     out.reserve(v.size());
-    // A path is made only for an error: 16384 impulses parse in a few ms,
-    // not tens, and a refusal of too much work comes at once.
-    auto where = [&](std::size_t i) { return path + "[" + std::to_string(i) + "]"; };
     for (std::size_t i = 0; i < v.size(); ++i) {
-        impulse im;
-        bool has_x = false, has_y = false;
         try {
-            for (auto& [k, x] : object(v[i], "").items()) {
-                if (k == "x") im.x = number(x, k, impulse_xy), has_x = true;
-                else if (k == "y") im.y = number(x, k, impulse_xy), has_y = true;
-                else if (k == "t") im.t = number(x, k, impulse_t);
-                else if (k == "strength") im.strength = number(x, k, impulse_strength);
-                else unknown(k);
-            }
+            out.push_back(parse_impulse(v[i]));
         } catch (const scene_error& e) {
-            throw scene_error(join(where(i), e.path()), e.reason());
+            throw scene_error(join(impulse_path(path, i), e.path()), e.reason());
         }
-        if (!has_x) throw scene_error(join(where(i), "x"), "is required");
-        if (!has_y) throw scene_error(join(where(i), "y"), "is required");
-        out.push_back(im);
     }
     return out;
 }
@@ -300,19 +305,16 @@ void validate_scene(const scene& s, const parse_options& opt) {
         const impulse& im = s.impulses[i];
         if (ok(im.x, impulse_xy) && ok(im.y, impulse_xy) && ok(im.t, impulse_t) && ok(im.strength, impulse_strength))
             continue;
-        json one = json::array();
-        one.push_back({{"x", im.x}, {"y", im.y}, {"t", im.t}, {"strength", im.strength}});
         try {
-            parse_impulses(one, "impulses");
-        } catch (const scene_error& e) { // its path names impulses[0]: name this one
-            throw scene_error("impulses[" + std::to_string(i) + "]" + e.path().substr(std::string("impulses[0]").size()),
-                              e.reason());
+            parse_impulse({{"x", im.x}, {"y", im.y}, {"t", im.t}, {"strength", im.strength}}); // throws its error
+        } catch (const scene_error& e) {
+            throw scene_error(join(impulse_path("impulses", i), e.path()), e.reason());
         }
     }
     const range inside{0, s.width};
     for (std::size_t i = 0; i < s.impulses.size(); ++i) {
         const impulse& im = s.impulses[i];
-        std::string ip = "impulses[" + std::to_string(i) + "]";
+        std::string ip = impulse_path("impulses", i);
         if (!inside.contains(im.x))
             throw scene_error(ip + ".x", "must be inside the pond, in " + inside.text() + ", got " +
                                              shown(json(im.x)));

@@ -304,6 +304,81 @@ field exact_normalised_flux(const method_inputs& in, const exact_window& win) {
     return flux;
 }
 
+namespace {
+
+// Still water (a flat pond, the frame a still live pond refines to:
+// docs/live.md): every lit cell has the same column and refracted direction,
+// so a pair's weight depends only on the offset from the cell to the floor
+// point. The weights are then one table over the middle cell's cone box, and
+// the sum a convolution of the flux with it: the same pairs (a box differs
+// from the middle cell's only where the pond's edge clips it) and the same
+// weights to float rounding, at one multiply-add a pair instead of the
+// kernel's thirty operations and an exp.
+struct offset_table {
+    int dq0 = 0, dq1 = -1, dk0 = 0, dk1 = -1;
+    std::vector<float> w; // at (dk - dk0) * (dq1 - dq0 + 1) + (dq - dq0)
+};
+
+bool uniform_water(const method_inputs& in) {
+    const int n = in.s.grid;
+    const float h0 = in.h.at(0, 0);
+    bool lit = false;
+    float lx = 0, ly = 0, lz = 0;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            if (in.h.at(i, j) != h0) return false;
+            if (in.st.flux.at(i, j) <= 0) continue;
+            const float x = in.st.ltx.at(i, j), y = in.st.lty.at(i, j), z = in.st.ltz.at(i, j);
+            if (!lit) lx = x, ly = y, lz = z, lit = true;
+            else if (x != lx || y != ly || z != lz) return false;
+        }
+    return lit;
+}
+
+// Empty (dq1 < dq0) when the middle cell's cone is unbounded or not lit.
+offset_table offset_table_of(const method_inputs& in, const exact_kernel& kk, float eps, double half) {
+    const int n = in.s.grid, m = n / 2;
+    offset_table t;
+    if (in.st.flux.at(m, m) <= 0) return t;
+    // Unclipped: the middle cell's box, from a cell far enough inside the pond.
+    const cone_box b = cell_cone_box(in, m, m, half);
+    if (!b.bounded || b.q0 == 0 || b.k0 == 0 || b.q1 == n - 1 || b.k1 == n - 1) return t;
+    t.dq0 = b.q0 - m, t.dq1 = b.q1 - m, t.dk0 = b.k0 - m, t.dk1 = b.k1 - m;
+    const float h = in.h.at(m, m), lx = in.st.ltx.at(m, m), ly = in.st.lty.at(m, m), lz = in.st.ltz.at(m, m);
+    const float xs = (m + 0.5f) * kk.delta, ys = (m + 0.5f) * kk.delta;
+    t.w.reserve(static_cast<std::size_t>(t.dk1 - t.dk0 + 1) * (t.dq1 - t.dq0 + 1));
+    for (int dk = t.dk0; dk <= t.dk1; ++dk)
+        for (int dq = t.dq0; dq <= t.dq1; ++dq) {
+            float r2;
+            float w = kk.weight((m + dq + 0.5f) * kk.delta - xs, (m + dk + 0.5f) * kk.delta - ys, h, lx, ly, lz, r2);
+            t.w.push_back(eps > 0 ? w * exp_neg(eps * std::sqrt(r2)) : w);
+        }
+    return t;
+}
+
+field run_exact_uniform(const method_inputs& in, const offset_table& t, const field& flux) {
+    const int n = in.s.grid;
+    const float area = static_cast<float>(in.delta * in.delta);
+    const int width = t.dq1 - t.dq0 + 1;
+    return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
+        for (int j = j_begin; j < j_end; ++j, check_stop())
+            for (int i = 0; i < n; ++i) {
+                const float fa = flux.at(i, j) * area;
+                if (!(fa > 0)) continue;
+                const int q0 = std::max(0, i + t.dq0), q1 = std::min(n - 1, i + t.dq1);
+                const int k0 = std::max(0, j + t.dk0), k1 = std::min(n - 1, j + t.dk1);
+                const int count = q1 - q0 + 1;
+                for (int kq = k0; kq <= k1; ++kq) {
+                    float* row = out.row(kq) + q0;
+                    const float* w = t.w.data() + static_cast<std::ptrdiff_t>(kq - j - t.dk0) * width + (q0 - i - t.dq0);
+                    for (int c = 0; c < count; ++c) row[c] += fa * w[c];
+                }
+            }
+    });
+}
+
+} // namespace
+
 // The CPU sums the same pairs as the gather over exact_window_for()'s window
 // would, but by cell: each cell adds its light to the floor points inside its
 // own lobe's cone (all but 1e-5 of its mass), so a few steep cells at a
@@ -320,6 +395,9 @@ field run_exact(const method_inputs& in, const exact_window& win, const field* f
     const float area = delta * delta;
     const field& flux = flux_in ? *flux_in : in.st.flux;
     const double half = lobe_half_angle(in.lobe.a_eff, exact_neglected_mass);
+    if (uniform_water(in))
+        if (offset_table t = offset_table_of(in, kk, eps, half); t.dq1 >= t.dq0)
+            return run_exact_uniform(in, t, flux);
 
     return sum_of_row_chunks(n, [&](field& out, int j_begin, int j_end) {
         for (int j = j_begin; j < j_end; ++j, check_stop())

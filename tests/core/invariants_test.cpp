@@ -210,6 +210,16 @@ TEST_CASE("7. exact agrees with reference to 1e-3 relative RMS") {
     thin.grid = 64;
     thin.depth = 1e-3;
     cases.push_back({"thin water, waves reach the floor", thin});
+    // Still water takes exact's table of offsets (exact.cpp, run_exact_uniform):
+    // a light pattern varies the flux and absorption the weights.
+    scene still = d;
+    still.grid = 96;
+    still.impulses.clear();
+    still.light.pattern = "leaves";
+    still.light.elevation = 50;
+    still.light.azimuth = 30;
+    still.extinction = 2;
+    cases.push_back({"still water, leaves, slanted light, absorption", still});
     for (named& c : cases) {
         c.s.meth = method::reference;
         frame r = render_cpu(c.s);

@@ -42,8 +42,8 @@ components:
         - {$ref: "../proto/scene.schema.json"}
         - type: object
           properties:
-            format: {type: string, enum: [png, png16, npy], default: png,
-                     description: "png: 8-bit tone-mapped RGB; png16: 16-bit grey round(E/E_flat*16384); npy: float32 E in W/m^2. Overrides Accept."}
+            format: {type: string, enum: [png, png-index, png16, npy], default: png,
+                     description: "png: 8-bit tone-mapped RGB; png-index: the same pixels as 8-bit grey indices into the tone ramp that X-Pond-Ramp gives (caustics and height views; a quarter of png's bytes, docs/frames.md); png16: 16-bit grey round(E/E_flat*16384); npy: float32 E in W/m^2. Overrides Accept."}
             view: {type: string, enum: [caustics, height, scene], default: caustics,
                    description: "scene: the pool in 3D from the scene's camera (docs/scene-view.md), png only"}
             size: {type: string, pattern: "^[0-9]+x[0-9]+$", default: "512x384",
@@ -92,6 +92,12 @@ components:
         X-Pond-Grid: {schema: {type: integer}}
         X-Pond-Render-Ms: {schema: {type: number}}
         X-Pond-Work: {schema: {type: string}, description: "sources=N, source_cells=X, pairs=Y: the estimate admission judged"}
+        X-Pond-Ramp:
+          description: |
+            format png-index only: base64 of 768 bytes, the 256 RGB colours of
+            the view's tone ramp, index 0 first; png's pixel is ramp[index],
+            exactly (the live ramp8 frames' `ramps` of proto/ws).
+          schema: {type: string, pattern: "^[A-Za-z0-9+/]{1024}$"}
       content:
         image/png: {schema: {type: string, format: binary}}
         application/x-npy: {schema: {type: string, format: binary}}
@@ -155,7 +161,7 @@ paths:
         - {name: elevation, in: query, schema: {type: number}}
         - {name: azimuth, in: query, schema: {type: number}}
         - {name: depth, in: query, schema: {type: number}}
-        - {name: format, in: query, schema: {type: string, enum: [png, png16, npy]}}
+        - {name: format, in: query, description: "as the POST body's format", schema: {type: string, enum: [png, png-index, png16, npy]}}
         - {name: view, in: query, schema: {type: string, enum: [caustics, height, scene]}}
         - {name: size, in: query, description: "the scene view's WxH, each 16..2048 (default 512x384)", schema: {type: string}}
       responses:
@@ -170,7 +176,7 @@ paths:
         Answered from the request's checks and its cost estimate alone:
         nothing is rendered. The status and the headers of the GET
         (Content-Type, X-Pond-Method, X-Pond-Backend, X-Pond-Grid,
-        X-Pond-Format, X-Pond-View, X-Pond-Work), without the ones only a
+        X-Pond-Format, X-Pond-View, X-Pond-Work, X-Pond-Ramp), without the ones only a
         render gives (Content-Length, X-Pond-Render-Ms, X-Pond-Passes), and no body.
         Every GET of this API also answers HEAD (the GET's headers, no body).
       responses:

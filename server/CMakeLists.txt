@@ -15,3 +15,7 @@ target_compile_definitions(pond_server PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
 
 add_executable(pond-server main.cpp)
 target_link_libraries(pond-server PRIVATE pond_server)
+
+# PNG settings and a live frame's bytes and encode time (docs/frames.md).
+add_executable(frame_bench bench/frame_bench.cpp)
+target_link_libraries(frame_bench PRIVATE pond_render)

@@ -18,8 +18,13 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 } // namespace
 
+nlohmann::json ramps_json() {
+    return {{"caustics", base64_encode(palette_bytes(ramp_palette_for(view::caustics)))},
+            {"height", base64_encode(palette_bytes(ramp_palette_for(view::height)))}};
+}
+
 shared_msg encode_frame(backend& b, const frame& f, const scene& s, view v, int size, const camera_desc& cam,
-                        const nlohmann::json& meta) {
+                        frame_encoding enc, const nlohmann::json& meta) {
     auto t0 = std::chrono::steady_clock::now();
     const std::string backend = b.name();
     if (v == view::scene) {
@@ -31,36 +36,39 @@ shared_msg encode_frame(backend& b, const frame& f, const scene& s, view v, int 
         m["width"] = img.width;
         m["height"] = img.height;
         m["format"] = "png";
+        m["encoding"] = "rgb";
         m["view"] = "scene";
         m["backend"] = backend;
         m["camera"] = to_json(cam);
         auto out = std::make_shared<const std::string>(pack_frame(m, encode_image(img, format::png)));
         server_metrics().frame_encoded(ms_since(t0));
+        server_metrics().frame_bytes("rgb", out->size());
         return out;
     }
     if (v == view::height && f.h.empty()) v = view::caustics;
     const field& src = v == view::height ? f.h : f.e;
     std::string png;
-    if (size == src.n) {
+    if (enc == frame_encoding::rgb && size == src.n) {
         png = encode_view(f, v, format::png); // the CLI's and REST's encoder
     } else {
-        std::vector<std::uint8_t> rgb;
-        if (v == view::caustics) {
-            rgb = tonemap_caustics(src, f.e_flat, display_desc{});
-        } else {
-            rgb = tonemap_height(src, height_scale(src)); // encode_view's scale
-        }
-        rgb = resize_rgb8(rgb, src.n, size);
-        png = encode_png_rgb8(size, size, rgb.data());
+        // The index on the host from the frame's field, as encode_view's png
+        // tone maps it (either backend); a resize interpolates positions on
+        // the ramp, so rgb at any size is still palette[index].
+        std::vector<std::uint8_t> index = ramp_index_view(f, v);
+        if (size != src.n) index = resize_grey8(index, src.n, size);
+        if (enc == frame_encoding::ramp8) png = encode_png_grey8(size, size, index.data());
+        else png = encode_png_rgb8(size, size, expand_ramp(index, ramp_palette_for(v)).data());
     }
     nlohmann::json m = meta;
     m["width"] = size;
     m["height"] = size;
     m["format"] = "png";
+    m["encoding"] = std::string(to_string(enc));
     m["view"] = std::string(to_string(v));
     m["backend"] = backend;
     auto out = std::make_shared<const std::string>(pack_frame(m, png));
     server_metrics().frame_encoded(ms_since(t0));
+    server_metrics().frame_bytes(std::string(to_string(enc)), out->size());
     return out;
 }
 

@@ -5,6 +5,8 @@
 
 #include "core/backend.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace pond {
@@ -63,6 +65,21 @@ void metrics::frame_encoded(double ms) {
     encode_seconds_.observe(ms / 1000);
 }
 
+void metrics::frame_bytes(const std::string& encoding, std::size_t bytes) {
+    std::lock_guard lk(mu_);
+    auto it = frame_bytes_.find(encoding);
+    if (it == frame_bytes_.end())
+        it = frame_bytes_.emplace(encoding, histogram({8e3, 16e3, 25e3, 32e3, 60e3, 100e3, 150e3, 250e3, 500e3, 1e6}))
+                 .first;
+    it->second.observe(static_cast<double>(bytes));
+}
+
+void metrics::viewer_rate_changed(double delta) {
+    double v = bytes_per_second_.load();
+    while (!bytes_per_second_.compare_exchange_weak(v, v + delta)) {
+    }
+}
+
 void metrics::rest_render(double ms) {
     std::lock_guard lk(mu_);
     rest_seconds_.observe(ms / 1000);
@@ -107,6 +124,18 @@ std::string metrics::text(const std::string& backend) const {
     one("pond_viewer_stalls_total", "counter",
         "Viewers owed a frame that nothing was sending (a server bug; the log says where).", viewer_stalls.load());
     one("pond_ws_messages_total", "counter", "Text messages received from viewers.", ws_messages.load());
+    family("pond_ws_sent_bytes_total", "counter", "WebSocket payload bytes written to viewers, frames and text.");
+    o += "pond_ws_sent_bytes_total{kind=\"frame\"} " + std::to_string(ws_frame_bytes_.load()) + "\n";
+    o += "pond_ws_sent_bytes_total{kind=\"text\"} " + std::to_string(ws_text_bytes_.load()) + "\n";
+    // Each viewer's rate over its last stats interval (about a second), summed.
+    const double rate = std::max(0.0, bytes_per_second_.load());
+    const int n = viewers.load();
+    family("pond_ws_sent_bytes_per_second", "gauge", "Bytes a second written to all viewers (each over its last second).");
+    o += "pond_ws_sent_bytes_per_second " + std::to_string(std::llround(rate)) + "\n";
+    family("pond_ws_sent_bytes_per_viewer_per_second", "gauge", "pond_ws_sent_bytes_per_second over the viewers.");
+    o += "pond_ws_sent_bytes_per_viewer_per_second " + std::to_string(n > 0 ? std::llround(rate / n) : 0) + "\n";
+    family("pond_frame_bytes", "histogram", "Bytes of one encoded live frame message for one look, by encoding.");
+    for (auto& [enc, h] : frame_bytes_) h.write(o, "pond_frame_bytes", "encoding=\"" + label_escape(enc) + "\"");
     family("pond_errors_total", "counter", "Errors answered to clients, by code.");
     for (auto& [code, n] : errors_) o += "pond_errors_total{code=\"" + label_escape(code) + "\"} " + std::to_string(n) + "\n";
     family("pond_http_responses_total", "counter", "HTTP responses, by status.");

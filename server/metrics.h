@@ -33,6 +33,14 @@ class metrics {
     void rest_render(double ms);
     void rest_response(int status);
     void error(const std::string& code);
+    // A frame message encoded for one look: its bytes, by encoding (rgb, ramp8).
+    void frame_bytes(const std::string& encoding, std::size_t bytes);
+    // Bytes a viewer's socket wrote (WebSocket payload), frames or text.
+    void bytes_sent(bool frame, std::size_t bytes) { (frame ? ws_frame_bytes_ : ws_text_bytes_) += bytes; }
+    // A viewer's bytes a second over its last stats interval replaces its
+    // previous one (`delta` = new - old; minus the last on leaving): their sum
+    // is the gauge pond_ws_sent_bytes_per_second.
+    void viewer_rate_changed(double delta);
     std::atomic<std::uint64_t> frames_dropped{0};
     std::atomic<std::uint64_t> frames_sent{0};
     // A viewer owed a frame that nothing was sending (the watchdog's count;
@@ -45,12 +53,15 @@ class metrics {
     std::string text(const std::string& backend) const;
 
   private:
+    std::atomic<std::uint64_t> ws_frame_bytes_{0}, ws_text_bytes_{0};
+    std::atomic<double> bytes_per_second_{0};
     mutable std::mutex mu_;
     std::uint64_t frames_rendered_ = 0;
     histogram frame_seconds_{{0.001, 0.0025, 0.005, 0.01, 0.02, 0.033, 0.05, 0.1, 0.25, 0.5, 1, 2.5}};
     histogram encode_seconds_{{0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1}};
     histogram rest_seconds_{{0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10}};
     std::map<std::string, histogram> pass_seconds_;
+    std::map<std::string, histogram> frame_bytes_;
     std::map<int, std::uint64_t> responses_;
     std::map<std::string, std::uint64_t> errors_;
 };

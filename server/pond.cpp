@@ -318,7 +318,8 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         int size = v.prefs.size ? v.prefs.size : v.prefs.v == view::scene ? 0 : last_frame_->e.n;
         camera_desc cam = v.prefs.camera ? *v.prefs.camera : last_scene_.camera;
         std::string cam_key = v.prefs.v == view::scene ? to_json(cam).dump() : std::string();
-        auto& g = groups[{static_cast<int>(v.prefs.v), size, cam_key}];
+        auto enc = v.prefs.v == view::scene ? frame_encoding::rgb : v.prefs.encoding;
+        auto& g = groups[{static_cast<int>(v.prefs.v), size, cam_key, static_cast<int>(enc)}];
         g.first = cam;
         g.second.push_back(std::move(sink));
         v.last_frame = frame_no_;
@@ -343,7 +344,8 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
         if (!msg) {
             try {
                 msg = encode_frame(b, *last_frame_, last_scene_, static_cast<view>(std::get<0>(key)),
-                                   std::get<1>(key), group.first, last_meta_);
+                                   std::get<1>(key), group.first,
+                                   static_cast<frame_encoding>(std::get<3>(key)), last_meta_);
             } catch (const std::exception& e) {
                 log_line("error: pond " + name_ + ": encode failed: " + e.what());
                 server_metrics().error("encode_failed");

@@ -47,6 +47,7 @@ struct viewer_prefs {
     std::optional<camera_desc> camera; // the scene view's; unset: the pond scene's camera
     int fps = 30;
     bool paused = false;
+    frame_encoding encoding = frame_encoding::rgb; // caustics and height (the scene view is rgb)
 };
 
 // One pond being simulated and streamed (the registry owns it; sessions hold it
@@ -163,7 +164,7 @@ class live_pond {
     bool last_flat_ = false; // the last frame was flat and its scene held no impulse, not even one yet to start
     std::uint64_t frame_impulse_epoch_ = 0;
     scene last_scene_; // the scene of last_frame_ (the scene view needs its geometry)
-    using look = std::tuple<int, int, std::string>; // view, size, camera (scene view only)
+    using look = std::tuple<int, int, std::string, int>; // view, size, camera (scene view only), encoding
     std::map<look, shared_msg> cache_; // -> message of frame_no_
     std::string backend_name_;
 

@@ -82,6 +82,8 @@ view_request parse_view_fields(const nlohmann::json& j, int max_fps) {
 
 } // namespace
 
+std::string_view to_string(frame_encoding e) { return e == frame_encoding::ramp8 ? "ramp8" : "rgb"; }
+
 bool json_too_deep(std::string_view text, int max_depth) {
     int depth = 0;
     bool in_string = false, escaped = false;
@@ -190,7 +192,7 @@ client_message parse_client_message(std::string_view text, int max_fps) {
     client_message m;
     if (type == "hello") {
         m.type = client_type::hello;
-        only_keys(j, {"type", "version", "token", "view", "size", "fps", "camera"});
+        only_keys(j, {"type", "version", "token", "view", "size", "fps", "camera", "encoding"});
         if (!j.contains("version")) bad("version", "is required");
         if (j.at("version") != protocol_version)
             throw proto_error("unsupported_version", "version",
@@ -198,6 +200,12 @@ client_message parse_client_message(std::string_view text, int max_fps) {
         if (j.contains("token")) {
             if (!j.at("token").is_string()) bad("token", "must be a string");
             m.token = j.at("token").get<std::string>();
+        }
+        if (j.contains("encoding")) {
+            const auto& e = j.at("encoding");
+            if (e == "rgb") m.encoding = frame_encoding::rgb;
+            else if (e == "ramp8") m.encoding = frame_encoding::ramp8;
+            else bad("encoding", "must be \"rgb\" or \"ramp8\", got " + shown(e));
         }
         m.view = parse_view_fields(j, max_fps);
     } else if (type == "impulse") {
@@ -250,6 +258,20 @@ std::string pack_frame(const nlohmann::json& meta, std::string_view png) {
     for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((n >> (8 * i)) & 0xff));
     out += m;
     out.append(png.data(), png.size());
+    return out;
+}
+
+std::string base64_encode(std::string_view in) {
+    static constexpr char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((in.size() + 2) / 3 * 4);
+    for (std::size_t k = 0; k < in.size(); k += 3) {
+        const std::size_t n = std::min<std::size_t>(3, in.size() - k);
+        std::uint32_t v = 0;
+        for (std::size_t i = 0; i < 3; ++i)
+            v = v << 8 | (i < n ? static_cast<unsigned char>(in[k + i]) : 0u);
+        for (std::size_t i = 0; i < 4; ++i) out += i <= n ? digits[(v >> (18 - 6 * i)) & 63] : '=';
+    }
     return out;
 }
 

@@ -41,6 +41,13 @@ class proto_error : public std::runtime_error {
 
 enum class client_type { hello, impulse, scene, view, ack, pause, resume };
 
+// How a live caustics or height frame's pixels travel (hello `encoding`):
+// rgb, an 8-bit RGB PNG (the default, what v1 clients always got); ramp8, an
+// 8-bit grey PNG of the tone ramp's index that the hello's `ramps` colour
+// (docs/frames.md). The scene view is always rgb.
+enum class frame_encoding { rgb, ramp8 };
+std::string_view to_string(frame_encoding e);
+
 struct view_request {
     std::optional<view> v;
     std::optional<camera_desc> camera; // the scene view's camera (on top of the default camera)
@@ -57,6 +64,7 @@ struct impulse_request {
 struct client_message {
     client_type type = client_type::hello;
     std::optional<std::string> token;  // hello
+    std::optional<frame_encoding> encoding; // hello
     view_request view;                  // hello, view
     impulse_request imp;                // impulse
     nlohmann::json scene_patch;         // scene
@@ -104,6 +112,7 @@ std::string pack_frame(const nlohmann::json& meta, std::string_view png);
 
 // REST helpers.
 std::string base64_decode(std::string_view in); // throws proto_error (field "heightfield")
+std::string base64_encode(std::string_view bytes); // RFC 4648, with padding
 // "heightfield": base64 of a .npy file, or a nested N x N array of numbers.
 field parse_heightfield(const nlohmann::json& j, int max_grid);
 

@@ -3,6 +3,7 @@
 // pause/resume, and the frames and broadcasts going the other way.
 #include "websocket_session.h"
 
+#include "frame_encoder.h"
 #include "log.h"
 #include "metrics.h"
 #include "session_util.h"
@@ -202,6 +203,7 @@ void websocket_session::on_hello(const client_message& m) {
     if (m.view.size) prefs_.size = *m.view.size;
     if (m.view.fps) prefs_.fps = *m.view.fps;
     if (m.view.camera) prefs_.camera = *m.view.camera;
+    if (m.encoding) prefs_.encoding = *m.encoding;
     viewer_id_ = state_->next_viewer++;
     pond_ = state_->ponds->get_or_create(pond_name_);
     joined_ = true;
@@ -216,6 +218,8 @@ void websocket_session::on_hello(const client_message& m) {
     hello["renderer"] = {{"backend", state_->render->backend_name()}, {"name", state_->render->renderer_name()}};
     hello["view"] = {{"view", std::string(to_string(prefs_.v))}, {"size", prefs_.size}, {"fps", prefs_.fps}};
     if (prefs_.camera) hello["view"]["camera"] = to_json(*prefs_.camera);
+    hello["view"]["encoding"] = std::string(to_string(prefs_.encoding));
+    if (prefs_.encoding == frame_encoding::ramp8) hello["ramps"] = ramps_json(); // what colours its frames
     hello["limits"] = {{"max_message_bytes", lim.ws_max_message}, {"impulses_per_second", lim.impulse_rate},
                        {"max_fps", lim.max_fps}, {"size", {min_live_frame_side, max_live_frame_side}},
                        {"live_max_grid", lim.live_max_grid}, {"max_pond_impulses", lim.max_pond_impulses},
@@ -231,8 +235,11 @@ void websocket_session::leave(const std::string& why) {
     if (!joined_ || left_) return;
     left_ = true;
     pond_->leave(viewer_id_);
+    server_metrics().viewer_rate_changed(-last_rate_);
+    last_rate_ = 0;
     log_line("viewer " + std::to_string(viewer_id_) + " left pond " + pond_name_ + " (" + why + "; " +
-             std::to_string(frames_sent_) + " frames sent, " + std::to_string(frames_dropped_.load()) + " dropped)");
+             std::to_string(frames_sent_) + " frames sent, " + std::to_string(frames_dropped_.load()) + " dropped, " +
+             std::to_string(bytes_sent_) + " bytes)");
 }
 
 void websocket_session::deliver_frame(shared_msg msg, std::uint64_t frame_no) {
@@ -314,7 +321,7 @@ void websocket_session::do_write() {
                     beast::bind_front_handler(&websocket_session::on_write, shared_from_this(), frame));
 }
 
-void websocket_session::on_write(bool was_frame, beast::error_code ec, std::size_t) {
+void websocket_session::on_write(bool was_frame, beast::error_code ec, std::size_t bytes) {
     writing_ = false;
     in_flight_.reset();
     if (ec) {
@@ -322,6 +329,8 @@ void websocket_session::on_write(bool was_frame, beast::error_code ec, std::size
         dead_ = true; // nothing more is written; the read fails too and ends the session
         return;
     }
+    bytes_sent_ += bytes;
+    server_metrics().bytes_sent(was_frame, bytes);
     if (was_frame) {
         ++frames_sent_;
         server_metrics().frames_sent++;
@@ -383,12 +392,19 @@ void websocket_session::on_timer(beast::error_code ec) {
                     ? std::chrono::duration<double>(now - opened_).count()
                     : std::chrono::duration<double>(now - last_stats_).count();
     last_stats_ = now;
+    // Bytes a second to this viewer since the last stats (frames and text).
+    const double rate = dt > 0 ? static_cast<double>(bytes_sent_ - bytes_at_last_stats_) / dt : 0.0;
+    bytes_at_last_stats_ = bytes_sent_;
+    server_metrics().viewer_rate_changed(rate - last_rate_);
+    last_rate_ = rate;
     nlohmann::json s = {{"type", "stats"},
                         {"fps", dt > 0 ? (frames_sent_ - sent_at_last_stats_) / dt : 0.0},
                         {"pond_fps", pond_->render_fps()},
                         {"viewers", pond_->viewer_count()},
                         {"frames_sent", frames_sent_},
                         {"frames_dropped", frames_dropped_.load()},
+                        {"bytes_sent", bytes_sent_},
+                        {"bytes_per_second", rate},
                         {"render_ms", pond_->render_ms()},
                         {"schedule", pond_->schedule_json()}};
     sent_at_last_stats_ = frames_sent_;

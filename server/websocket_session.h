@@ -81,6 +81,8 @@ class websocket_session : public session_base,
     std::deque<std::chrono::steady_clock::time_point> errors_;
     std::atomic<std::uint64_t> frames_dropped_{0};
     std::uint64_t frames_sent_ = 0, texts_dropped_ = 0, sent_at_last_stats_ = 0;
+    std::uint64_t bytes_sent_ = 0, bytes_at_last_stats_ = 0; // WebSocket payload bytes written
+    double last_rate_ = 0; // bytes a second at the last stats, in server_metrics()' gauge
     std::chrono::steady_clock::time_point last_stats_;
 };
 

@@ -9,7 +9,10 @@
 namespace pond {
 
 namespace {
-constexpr enum_name<format> format_names[] = {{"png", format::png}, {"png16", format::png16}, {"npy", format::npy}};
+constexpr enum_name<format> format_names[] = {{"png", format::png},
+                                                 {"png-index", format::png_index},
+                                                 {"png16", format::png16},
+                                                 {"npy", format::npy}};
 } // namespace
 
 bool parse_format(std::string_view s, format& out) { return parse_name(format_names, s, out); }

@@ -7,6 +7,7 @@
 #include "../core/parallel.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include <csetjmp>
 #include <cstring>
@@ -56,13 +57,58 @@ void put_chunk(std::string& out, const char type[4], std::string_view data) {
     put32(out, static_cast<std::uint32_t>(crc));
 }
 
-// Writes a PNG of `height` rows of `row_bytes` bytes. Rows are filtered with
-// "Up" (type 2), and the zlib stream is deflated in slices on the worker pool:
-// each slice is raw deflate ended by a sync flush (so slices concatenate), the
-// Adler-32 checksums are combined. Level 1 with run-length matching: frames are
-// streamed, not archived (docs/core.md has the measurements).
-std::string write_png(int width, int height, int bit_depth, int color_type, int row_bytes,
-                      const std::uint8_t* pixels) {
+// One row filtered (PNG filter types 0-4) into dst; `up` is the row above (none on the first).
+void filter_row(int type, std::uint8_t* dst, const std::uint8_t* cur, const std::uint8_t* up, int row_bytes, int bpp) {
+    const int n = row_bytes;
+    switch (type) {
+        case 0: std::memcpy(dst, cur, static_cast<std::size_t>(n)); break;
+        case 1:
+            for (int k = 0; k < n; ++k) dst[k] = static_cast<std::uint8_t>(cur[k] - (k >= bpp ? cur[k - bpp] : 0));
+            break;
+        case 2:
+            if (!up) std::memcpy(dst, cur, static_cast<std::size_t>(n));
+            else
+                for (int k = 0; k < n; ++k) dst[k] = static_cast<std::uint8_t>(cur[k] - up[k]);
+            break;
+        case 3:
+            for (int k = 0; k < n; ++k) {
+                int a = k >= bpp ? cur[k - bpp] : 0, b = up ? up[k] : 0;
+                dst[k] = static_cast<std::uint8_t>(cur[k] - ((a + b) >> 1));
+            }
+            break;
+        default:
+            for (int k = 0; k < n; ++k) {
+                int a = k >= bpp ? cur[k - bpp] : 0, b = up ? up[k] : 0, c = up && k >= bpp ? up[k - bpp] : 0;
+                int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+                int pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+                dst[k] = static_cast<std::uint8_t>(cur[k] - pred);
+            }
+            break;
+    }
+}
+
+// libpng's heuristic: the filter whose bytes, read as signed, sum smallest in magnitude.
+int pick_filter(std::uint8_t* scratch, const std::uint8_t* cur, const std::uint8_t* up, int row_bytes, int bpp) {
+    int best = 0;
+    long best_sum = -1;
+    for (int t = 0; t < 5; ++t) {
+        filter_row(t, scratch, cur, up, row_bytes, bpp);
+        long sum = 0;
+        for (int k = 0; k < row_bytes; ++k) sum += std::abs(static_cast<int>(static_cast<std::int8_t>(scratch[k])));
+        if (best_sum < 0 || sum < best_sum) best = t, best_sum = sum;
+    }
+    return best;
+}
+
+// Writes a PNG of `height` rows of `row_bytes` bytes (`bpp` bytes a pixel),
+// filtered and deflated as `set` says. The zlib stream is deflated in slices
+// on the worker pool: each slice is raw deflate ended by a sync flush (so
+// slices concatenate), the Adler-32 checksums are combined. Frames are
+// streamed, not archived: docs/frames.md measures the settings.
+std::string write_png(int width, int height, int bit_depth, int color_type, int row_bytes, int bpp,
+                      const std::uint8_t* pixels, const png_settings& set) {
+    if (set.level < 0 || set.level > 9 || set.strategy < 0 || set.strategy > 4)
+        throw io_error("png: zlib level must be 0..9 and strategy 0..4");
     const std::size_t stride = static_cast<std::size_t>(row_bytes) + 1;
     std::string filtered(stride * static_cast<std::size_t>(height), '\0');
     const int slices = std::max(1, std::min(worker_count(), height / 64));
@@ -71,18 +117,18 @@ std::string write_png(int width, int height, int bit_depth, int color_type, int 
     std::vector<std::size_t> length(static_cast<std::size_t>(slices));
     bool failed = false;
     parallel_for(slices, [&](int s0, int s1) {
+        std::vector<std::uint8_t> scratch(set.filter == png_filter::adaptive ? static_cast<std::size_t>(row_bytes) : 0);
         for (int sl = s0; sl < s1; ++sl) {
             int y0 = static_cast<int>(static_cast<long long>(height) * sl / slices);
             int y1 = static_cast<int>(static_cast<long long>(height) * (sl + 1) / slices);
             for (int y = y0; y < y1; ++y) {
                 auto* dst = reinterpret_cast<std::uint8_t*>(filtered.data()) + stride * static_cast<std::size_t>(y);
                 const std::uint8_t* cur = pixels + static_cast<std::size_t>(y) * row_bytes;
-                dst[0] = 2; // Up
-                if (y == 0) std::memcpy(dst + 1, cur, static_cast<std::size_t>(row_bytes));
-                else {
-                    const std::uint8_t* up = cur - row_bytes;
-                    for (int k = 0; k < row_bytes; ++k) dst[1 + k] = static_cast<std::uint8_t>(cur[k] - up[k]);
-                }
+                const std::uint8_t* up = y > 0 ? cur - row_bytes : nullptr;
+                int type = set.filter == png_filter::adaptive ? pick_filter(scratch.data(), cur, up, row_bytes, bpp)
+                                                              : static_cast<int>(set.filter);
+                dst[0] = static_cast<std::uint8_t>(type);
+                filter_row(type, dst + 1, cur, up, row_bytes, bpp);
             }
             const auto* in = reinterpret_cast<const Bytef*>(filtered.data()) + stride * static_cast<std::size_t>(y0);
             const std::size_t in_len = stride * static_cast<std::size_t>(y1 - y0);
@@ -90,7 +136,7 @@ std::string write_png(int width, int height, int bit_depth, int color_type, int 
             adler[idx] = adler32(adler32(0L, nullptr, 0), in, static_cast<uInt>(in_len));
             length[idx] = in_len;
             z_stream z{};
-            if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) {
+            if (deflateInit2(&z, set.level, Z_DEFLATED, -15, 8, set.strategy) != Z_OK) {
                 failed = true;
                 continue;
             }
@@ -115,7 +161,11 @@ std::string write_png(int width, int height, int bit_depth, int color_type, int 
     std::size_t total = 6;
     for (const std::string& p : packed) total += p.size();
     idat.reserve(total);
-    idat += static_cast<char>(0x78), idat += static_cast<char>(0x01); // zlib header: deflate, 32K window, fastest
+    // zlib header: deflate, 32K window, FLEVEL from the level (RFC 1950), FCHECK.
+    const int flevel = set.level <= 1 ? 0 : set.level <= 5 ? 1 : set.level == 6 ? 2 : 3;
+    int flg = flevel << 6;
+    flg += (31 - (0x78 * 256 + flg) % 31) % 31;
+    idat += static_cast<char>(0x78), idat += static_cast<char>(flg);
     for (const std::string& p : packed) idat += p;
     put32(idat, static_cast<std::uint32_t>(sum));
 
@@ -134,9 +184,32 @@ std::string write_png(int width, int height, int bit_depth, int color_type, int 
 
 } // namespace
 
+// Measured in docs/frames.md (frame_bench): see image.h. RGB: no filter and
+// LZ matches (a tone-mapped frame has few colours, which repeat as whole
+// triplets), 34% fewer bytes at 256² than level 1 Z_RLE Up. The ramp index:
+// Paeth and run lengths, 15% fewer than Up (Z_RLE ignores the level).
+png_settings png_rgb8_defaults() { return {2, 0, png_filter::none}; }
+png_settings png_grey8_defaults() { return {1, 3, png_filter::paeth}; }
+
+std::string_view to_string(png_filter f) {
+    constexpr std::string_view names[] = {"none", "sub", "up", "average", "paeth", "adaptive"};
+    return names[static_cast<int>(f)];
+}
+
 std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb) {
+    return encode_png_rgb8(width, height, rgb, png_rgb8_defaults());
+}
+std::string encode_png_rgb8(int width, int height, const std::uint8_t* rgb, const png_settings& s) {
     if (width < 1 || height < 1) throw io_error("png: empty image");
-    return write_png(width, height, 8, 2, width * 3, rgb);
+    return write_png(width, height, 8, 2, width * 3, 3, rgb, s);
+}
+
+std::string encode_png_grey8(int width, int height, const std::uint8_t* grey) {
+    return encode_png_grey8(width, height, grey, png_grey8_defaults());
+}
+std::string encode_png_grey8(int width, int height, const std::uint8_t* grey, const png_settings& s) {
+    if (width < 1 || height < 1) throw io_error("png: empty image");
+    return write_png(width, height, 8, 0, width, 1, grey, s);
 }
 
 std::string encode_png_grey16(int width, int height, const std::uint16_t* grey) {
@@ -147,7 +220,7 @@ std::string encode_png_grey16(int width, int height, const std::uint16_t* grey) 
         be[2 * k] = static_cast<std::uint8_t>(grey[k] >> 8);
         be[2 * k + 1] = static_cast<std::uint8_t>(grey[k] & 0xff);
     }
-    return write_png(width, height, 16, 0, width * 2, be.data());
+    return write_png(width, height, 16, 0, width * 2, 2, be.data(), png_settings{});
 }
 
 png_image decode_png(std::string_view bytes) {

@@ -21,6 +21,10 @@
 namespace pond {
 namespace {
 
+// A png-index answer's colours: base64 of the 256 RGB triplets its indices
+// take (png is palette[index]), the default display as REST renders it.
+std::string ramp_header(view v) { return base64_encode(palette_bytes(ramp_palette_for(v))); }
+
 struct rest_result {
     frame f;
     rgb8_image image; // the scene view
@@ -76,6 +80,7 @@ http_response rendered_response(const rest_result& r, const render_args& a, cons
     res.set("X-Pond-Render-Ms", std::to_string(r.render_ms));
     res.set("X-Pond-Passes", passes_header(f));
     res.set("X-Pond-Work", work_header(cost)); // the estimate admission judged (render_cost.h)
+    if (a.fmt == format::png_index) res.set("X-Pond-Ramp", ramp_header(a.v));
     res.set(http::field::cache_control, "no-store");
     res.keep_alive(keep_alive);
     return res;
@@ -114,6 +119,7 @@ void handle_render(const handler_context& cx, const http_request& req, const std
         res.set("X-Pond-Format", std::string(to_string(args->fmt)));
         res.set("X-Pond-View", std::string(to_string(args->v)));
         res.set("X-Pond-Work", work_header(cost));
+        if (args->fmt == format::png_index) res.set("X-Pond-Ramp", ramp_header(args->v));
         res.set(http::field::cache_control, "no-store");
         res.keep_alive(req.keep_alive());
         return r.send(std::move(res));

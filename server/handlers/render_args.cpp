@@ -61,7 +61,7 @@ render_args parse_render_args(const render_inputs& in, const server_limits& lim)
     if (format_s.empty()) format_s = "png";
     if (!parse_format(format_s, a.fmt))
         throw proto_error("bad_request", "format",
-                          "format: must be png, png16 or npy, got '" + clip_utf8(format_s, 40) + "'");
+                          "format: must be png, png-index, png16 or npy, got '" + clip_utf8(format_s, 40) + "'");
     if (!parse_view(view_s, a.v))
         throw proto_error("bad_request", "view",
                           "view: must be caustics, height or scene, got '" + clip_utf8(view_s, 40) + "'");

@@ -126,6 +126,10 @@ test('renders: GET, HEAD and POST, every format the spec names', async () => {
   await check('GET', '/api/v1/render?grid=32', { want: 200 });
   await check('GET', '/api/v1/render?grid=32&format=npy', { want: 200 });
   await check('GET', '/api/v1/render?grid=32&format=png16', { want: 200 });
+  const idx = await check('GET', '/api/v1/render?grid=32&format=png-index', { want: 200 });
+  assert.match(idx.r.headers.get('x-pond-ramp') || '', /^[A-Za-z0-9+/]{1024}$/, 'png-index: X-Pond-Ramp as the spec says');
+  await check('POST', '/api/v1/render', { body: { grid: 32, view: 'height', format: 'png-index' }, want: 200 });
+  await check('GET', '/api/v1/render?grid=32&format=png-index&view=scene', { want: 400 });
   await check('HEAD', '/api/v1/render?grid=32', { want: 200 });
   await check('POST', '/api/v1/render', { body: { grid: 32, view: 'height' }, want: 200 });
   await check('POST', '/api/v1/render', { body: { grid: 32, format: 'npy' }, want: 200 });

@@ -5,7 +5,10 @@
 #include "handlers/handlers.h"
 #include "handlers/render_args.h"
 
+#include "frame_encoder.h"
 #include "io/image.h"
+#include "output.h"
+#include "protocol.h"
 
 #include <catch2/catch.hpp>
 
@@ -173,7 +176,9 @@ TEST_CASE("render arguments are refused field by field, in the order a client re
     CHECK(refusal(true, "[1]") == "body | body: must be a JSON object (a scene)");
     CHECK(refusal(true, R"({"format": 3})") == "format | format: must be a string");
     CHECK(refusal(true, R"({"format": "jpeg", "view": "side"})") ==
-          "format | format: must be png, png16 or npy, got 'jpeg'");
+          "format | format: must be png, png-index, png16 or npy, got 'jpeg'");
+    CHECK(refusal(true, R"({"view": "scene", "format": "png-index"})") ==
+          "format | format: the scene view is an 8-bit colour image, only png; got png-index");
     CHECK(refusal(true, R"({"view": "scene", "format": "npy"})").starts_with("format | "));
     CHECK(refusal(true, R"({"view": "scene", "size": "9x9"})").starts_with("size | size: must be WxH"));
     CHECK(refusal(true, R"({"grid": 4096})") == "grid | grid: REST renders allow at most 2048, got 4096");
@@ -269,4 +274,99 @@ TEST_CASE("a /ws request is granted an upgrade only past its checks", "[handlers
     CHECK(s.state.viewers == 1);
     CHECK(refused(ws("/ws")) == "too_many_viewers");
     CHECK(s.state.viewers == 1);
+}
+
+namespace {
+// png's pixels against png-index's samples through a ramp of 768 bytes.
+void check_ramp_gives(const pond::png_image& rgb, const pond::png_image& index, const std::string& ramp) {
+    REQUIRE(ramp.size() == 768);
+    REQUIRE(rgb.channels == 3);
+    REQUIRE(index.channels == 1);
+    REQUIRE(index.bit_depth == 8);
+    REQUIRE(index.width == rgb.width);
+    REQUIRE(index.height == rgb.height);
+    std::size_t wrong = 0, distinct = 0;
+    std::vector<bool> seen(256);
+    for (std::size_t k = 0; k < index.samples.size(); ++k) {
+        const auto i = index.samples[k];
+        if (!seen[i]) seen[i] = true, ++distinct;
+        for (std::size_t c = 0; c < 3; ++c)
+            wrong += static_cast<unsigned char>(ramp[3 * i + c]) != rgb.samples[3 * k + c];
+    }
+    CHECK(wrong == 0);
+    CHECK(distinct > 20); // a frame with something in it, not one colour
+}
+} // namespace
+
+TEST_CASE("REST png-index: the ramp index as 8-bit grey, and X-Pond-Ramp colours it into png's pixels", "[handlers]") {
+    offline_server s;
+    for (std::string view : {"caustics", "height"}) {
+        INFO("view " << view);
+        const std::string q = "/api/v1/render?grid=48&time=0.9&view=" + view;
+        auto png = ask(s, make(http::verb::get, q));
+        auto idx = ask(s, make(http::verb::get, q + "&format=png-index"));
+        REQUIRE(png.result() == http::status::ok);
+        REQUIRE(idx.result() == http::status::ok);
+        CHECK(idx[http::field::content_type] == "image/png");
+        CHECK(idx["X-Pond-Format"] == "png-index");
+        CHECK(png["X-Pond-Ramp"].empty());
+        check_ramp_gives(pond::decode_png(png.body()), pond::decode_png(idx.body()),
+                         pond::base64_decode(std::string(idx["X-Pond-Ramp"])));
+        auto head = ask(s, make(http::verb::head, q + "&format=png-index"));
+        CHECK(head["X-Pond-Ramp"] == idx["X-Pond-Ramp"]);
+    }
+    auto scene = ask(s, make(http::verb::get, "/api/v1/render?grid=32&view=scene&format=png-index"));
+    CHECK(scene.result() == http::status::bad_request);
+    CHECK(json_of(scene)["error"]["field"] == "format");
+}
+
+TEST_CASE("hello's encoding: rgb or ramp8, anything else refused naming the field", "[handlers]") {
+    auto hello = [](const std::string& extra) {
+        return pond::parse_client_message(R"({"type": "hello", "version": 1)" + extra + "}", 60);
+    };
+    CHECK_FALSE(hello("").encoding);
+    CHECK(hello(R"(, "encoding": "ramp8")").encoding == pond::frame_encoding::ramp8);
+    CHECK(hello(R"(, "encoding": "rgb")").encoding == pond::frame_encoding::rgb);
+    for (std::string bad : {R"("jpeg")", "8", R"("RAMP8")"}) {
+        try {
+            hello(R"(, "encoding": )" + bad);
+            FAIL("accepted encoding " << bad);
+        } catch (const pond::proto_error& e) {
+            CHECK(e.code() == "bad_request");
+            CHECK(e.field() == "encoding");
+            CHECK(std::string(e.what()).starts_with("encoding: must be \"rgb\" or \"ramp8\", got "));
+        }
+    }
+    // Only the hello chooses it.
+    CHECK_THROWS_AS(pond::parse_client_message(R"({"type": "view", "encoding": "rgb"})", 60), pond::proto_error);
+}
+
+TEST_CASE("a live frame in rgb is its ramp8 frame through the hello's ramps, at every size", "[handlers]") {
+    auto b = pond::make_cpu_backend();
+    pond::render_request rq;
+    rq.s = pond::parse_scene(nlohmann::json{{"grid", 64}, {"time", 0.8}});
+    const pond::frame f = b->render(rq);
+    const nlohmann::json ramps = pond::ramps_json();
+    auto split = [](const pond::shared_msg& m) {
+        std::uint32_t n = 0;
+        for (int i = 0; i < 4; ++i) n |= static_cast<std::uint32_t>(static_cast<unsigned char>((*m)[i])) << (8 * i);
+        return std::pair{nlohmann::json::parse(m->substr(4, n)), m->substr(4 + n)};
+    };
+    for (pond::view v : {pond::view::caustics, pond::view::height})
+        for (int size : {64, 100, 48}) {
+            INFO(to_string(v) << " at " << size);
+            auto [mr, rgb] = split(pond::encode_frame(*b, f, rq.s, v, size, {}, pond::frame_encoding::rgb, {}));
+            auto [mi, idx] = split(pond::encode_frame(*b, f, rq.s, v, size, {}, pond::frame_encoding::ramp8, {}));
+            CHECK(mr["encoding"] == "rgb");
+            CHECK(mi["encoding"] == "ramp8");
+            CHECK(mi["width"] == size);
+            check_ramp_gives(pond::decode_png(rgb), pond::decode_png(idx),
+                             pond::base64_decode(ramps[std::string(to_string(v))].get<std::string>()));
+            if (size == 64) // the grid's size: rgb is REST's png, byte for byte
+                CHECK(rgb == pond::encode_view(f, v, pond::format::png));
+        }
+    // The scene view stays rgb whatever was asked.
+    auto [ms, png] = split(pond::encode_frame(*b, f, rq.s, pond::view::scene, 128, {}, pond::frame_encoding::ramp8, {}));
+    CHECK(ms["encoding"] == "rgb");
+    CHECK(pond::decode_png(png).channels == 3);
 }

@@ -17,7 +17,11 @@ are), and the test says so. Recorded again on purpose, with the reason in the co
 2026-12-16 for issue 15 (REST renders left the render thread; on a software
 GL they run in the background lane with the CPU backend, so X-Pond-Backend
 is cpu there; the CPU section, unchanged, still holds issue 14's "no
-behaviour change"). Re-record on purpose only:
+behaviour change"); both on 2026-12-17 for issue 18 (every 8-bit png is
+palette[index] of a 256-colour ramp and deflated with the measured
+settings of docs/frames.md, so its bytes changed and png16/npy did not;
+the png-index cases and X-Pond-Ramp are new; "bad format" names
+png-index). Re-record on purpose only:
     python3 tests/server/rest_golden.py --server build/release/server/pond-server --record
 """
 import argparse
@@ -34,7 +38,7 @@ from pondclient import Server, http  # noqa: E402
 HERE = os.path.dirname(os.path.abspath(__file__))
 GOLDEN = os.path.join(HERE, "rest_golden.json")
 HEADERS = ["Content-Type", "Allow", "Cache-Control", "WWW-Authenticate", "Retry-After", "X-Pond-Method",
-           "X-Pond-Backend", "X-Pond-Grid", "X-Pond-Format", "X-Pond-View", "X-Content-Type-Options"]
+           "X-Pond-Backend", "X-Pond-Grid", "X-Pond-Format", "X-Pond-View", "X-Pond-Ramp", "X-Content-Type-Options"]
 
 RIPPLES = {"grid": 64, "time": 1.1, "impulses": [{"x": 0.3, "y": 0.4, "t": 0.2}, {"x": 0.7, "y": 0.6, "t": 0.5}],
            "light": {"elevation": 65, "azimuth": 30}}
@@ -45,6 +49,7 @@ CASES = [
     ("get default png", "GET", "/api/v1/render?grid=64", None, True),
     ("get png16", "GET", "/api/v1/render?grid=64&format=png16&elevation=55", None, True),
     ("get npy", "GET", "/api/v1/render?grid=48&format=npy&time=0.7", None, True),
+    ("get png-index", "GET", "/api/v1/render?grid=64&format=png-index", None, True),
     ("post ripples png", "POST", "/api/v1/render", RIPPLES, True),
     ("post ripples exact", "POST", "/api/v1/render", {**RIPPLES, "method": "exact"}, True),
     ("post ripples paper", "POST", "/api/v1/render", {**RIPPLES, "method": "paper", "format": "png16"}, True),
@@ -53,12 +58,14 @@ CASES = [
     ("post height png", "POST", "/api/v1/render", {**RIPPLES, "view": "height"}, True),
     ("post height png16", "POST", "/api/v1/render", {**RIPPLES, "view": "height", "format": "png16"}, True),
     ("post height npy", "POST", "/api/v1/render", {**RIPPLES, "view": "height", "format": "npy"}, True),
+    ("post height png-index", "POST", "/api/v1/render", {**RIPPLES, "view": "height", "format": "png-index"}, True),
     ("post scene view", "POST", "/api/v1/render", {**RIPPLES, "view": "scene", "size": "160x120"}, True),
     ("post heightfield", "POST", "/api/v1/render", {"heightfield": HEIGHTS, "format": "npy"}, True),
     ("post flat", "POST", "/api/v1/render", {"grid": 32}, True),
     ("bad format", "GET", "/api/v1/render?grid=64&format=jpeg", None, False),
     ("bad view", "GET", "/api/v1/render?view=side", None, False),
     ("scene as png16", "POST", "/api/v1/render", {"view": "scene", "format": "png16"}, False),
+    ("scene as png-index", "POST", "/api/v1/render", {"view": "scene", "format": "png-index"}, False),
     ("bad size", "POST", "/api/v1/render", {"view": "scene", "size": "10x10"}, False),
     ("grid too large", "GET", "/api/v1/render?grid=4096", None, False),
     ("unknown field", "POST", "/api/v1/render", {"grid": 64, "colour": "red"}, False),

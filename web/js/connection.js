@@ -14,7 +14,7 @@ export class PondConnection {
   constructor({ pond, token, prefs, url }) {
     this.pond = pond;
     this.token = token;
-    this.prefs = { ...prefs }; // {view, fps, size?}: re-sent in every hello
+    this.prefs = { ...prefs }; // {view, fps, size?, encoding?}: re-sent in every hello
     this.url = url || PondConnection.urlFor(pond);
     this.handlers = new Map();
     this.attempt = 0;
@@ -70,6 +70,7 @@ export class PondConnection {
     ws.onopen = () => {
       const hello = { type: 'hello', version: PROTOCOL_VERSION, view: this.prefs.view, fps: this.prefs.fps };
       if (this.prefs.size) hello.size = this.prefs.size;
+      if (this.prefs.encoding) hello.encoding = this.prefs.encoding;
       if (this.prefs.camera) hello.camera = this.prefs.camera;
       if (this.token) hello.token = this.token;
       ws.send(JSON.stringify(hello));

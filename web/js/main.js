@@ -58,7 +58,12 @@ const latency = new LatencyMeter();
 const fps = new FpsMeter();
 const chart = new PassChart($('passes'));
 
-const conn = new PondConnection({ pond: pondName, token, prefs: { view: initialView, fps: initialFps } });
+// ramp8: frames as the tone ramp's index, coloured by frames.js (docs/frames.md).
+const conn = new PondConnection({
+  pond: pondName,
+  token,
+  prefs: { view: initialView, fps: initialFps, encoding: 'ramp8' },
+});
 
 const frames = new FrameView($('view'), {
   onMeta: (meta, at) => latency.onFrameMeta(meta, at),
@@ -157,6 +162,7 @@ conn.on('hello', (h) => {
   state.limits = h.limits;
   state.renderer = h.renderer;
   frames.reset();
+  frames.setRamps(h.ramps);
   latency.reset();
   controls.setLimits(h.limits);
   controls.setScene(h.scene, { force: true });

@@ -19,6 +19,17 @@ export function unpackFrame(buffer) {
   return { meta, png };
 }
 
+// A ramp of the hello (base64 of 256 RGB triplets, index 0 first) as 256
+// RGBA pixels packed for a Uint32Array over ImageData (little-endian: R in
+// the low byte, alpha 255). Throws unless it is exactly 768 bytes.
+export function rampLut(b64) {
+  const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+  if (bytes.length !== 768) throw new Error(`ramp: ${bytes.length} bytes, expected 768 (256 RGB)`);
+  const lut = new Uint32Array(256);
+  for (let i = 0; i < 256; i++) lut[i] = (0xff << 24) | (bytes[3 * i + 2] << 16) | (bytes[3 * i + 1] << 8) | bytes[3 * i];
+  return lut;
+}
+
 // Client (CSS pixel) coordinates on an element -> pond coordinates in [0,1]^2.
 // y = 0 is the TOP row of the image, as in the server's pond coordinates.
 export function toPond(clientX, clientY, rect) {

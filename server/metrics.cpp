@@ -136,6 +136,11 @@ std::string metrics::text(const std::string& backend) const {
     o += "pond_ws_sent_bytes_per_viewer_per_second " + std::to_string(n > 0 ? std::llround(rate / n) : 0) + "\n";
     family("pond_frame_bytes", "histogram", "Bytes of one encoded live frame message for one look, by encoding.");
     for (auto& [enc, h] : frame_bytes_) h.write(o, "pond_frame_bytes", "encoding=\"" + label_escape(enc) + "\"");
+    one("pond_refinements_total", "counter", "Refined frames of still ponds sent to their viewers.",
+        refinements_sent.load());
+    one("pond_refinements_stopped_total", "counter",
+        "Refinements stopped before they were sent (the water moved, a deadline, a failure).",
+        refinements_stopped.load());
     family("pond_errors_total", "counter", "Errors answered to clients, by code.");
     for (auto& [code, n] : errors_) o += "pond_errors_total{code=\"" + label_escape(code) + "\"} " + std::to_string(n) + "\n";
     family("pond_http_responses_total", "counter", "HTTP responses, by status.");

@@ -46,6 +46,10 @@ class metrics {
     // A viewer owed a frame that nothing was sending (the watchdog's count;
     // every one is a server bug, logged where it was seen: docs/server.md).
     std::atomic<std::uint64_t> viewer_stalls{0};
+    // Refined when still (docs/live.md): refinements sent, and stopped (a
+    // click, a scene change, the deadline) or failed before they were.
+    std::atomic<std::uint64_t> refinements_sent{0};
+    std::atomic<std::uint64_t> refinements_stopped{0};
     std::atomic<int> viewers{0};
     std::atomic<int> ponds{0};
     std::atomic<std::uint64_t> ws_messages{0};

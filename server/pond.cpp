@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace pond {
 namespace {
@@ -132,6 +133,7 @@ nlohmann::json live_pond::add_impulse(const impulse_request& r, std::uint64_t vi
         ids_.push_back(id);
         ++version_;
         impulse_epoch_ = id;
+        stop_refinement_locked();
         // Render as soon as the frame rate cap allows: this is click-to-frame latency.
         auto earliest = last_render_ + std::chrono::duration_cast<steady_clock::duration>(
                                            seconds_d(1.0 / lim_.max_fps));
@@ -172,6 +174,21 @@ nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t
         if (auto refusal = cost_refusal(next, estimate_render_cost(next, false),
                                         {lim_.live_max_source_cells, lim_.live_max_pairs}, "live ponds", "scene."))
             throw *refusal;
+        if (next.refine == method::reference) { // a refinement may cost what a live frame may
+            scene still = next;
+            still.impulses.clear();
+            still.meth = method::reference;
+            still.accuracy = accuracy_level::none;
+            const render_cost c = estimate_render_cost(still, false);
+            if (c.pairs > lim_.live_max_pairs) {
+                char buf[200];
+                std::snprintf(buf, sizeof buf,
+                              "scene.refine: reference at grid %d sums %.2g cell-floor pairs, and live ponds "
+                              "allow at most %.2g (exact, or a smaller grid)",
+                              still.grid, c.pairs, lim_.live_max_pairs);
+                throw proto_error("too_much_work", "scene.refine", buf);
+            }
+        }
         if (patch.contains("time")) {
             time0_ = next.time;
             epoch_ = now;
@@ -183,6 +200,7 @@ nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t
         }
         scene_ = std::move(next);
         ++version_;
+        stop_refinement_locked();
         next_due_ = now;
         scene shown = scene_;
         shown.time = pond_time_locked(now);
@@ -233,6 +251,7 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     fps_asked_ = max_fps;
     if (max_fps == 0) return step_result::idle; // nobody is watching
     auto period = std::chrono::duration_cast<steady_clock::duration>(seconds_d(1.0 / max_fps));
+    install_refined_locked();
 
     bool changed = version_ != rendered_version_;
     bool still = last_frame_ && last_flat_ && !changed; // a flat pond where nothing changed
@@ -280,7 +299,8 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
                       {"passes", passes},
                       {"render_ms", total},
                       {"plan", f.plan.to_json()},
-                      {"impulses", ids}};
+                      {"impulses", ids},
+                      {"refined", false}};
         last_frame_ = std::make_shared<const frame>(std::move(f));
         cache_.clear();
         frame_impulse_epoch_ = epoch;
@@ -332,11 +352,26 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     }
     moving_ = !(last_flat_ && version_ == rendered_version_);
     render_due_ = moving_ ? next_due_ : steady_clock::time_point::max();
+    // Still, and its frame not of the refine method: ask the background lane for one.
+    bool ask_refinement = false;
+    if (!moving_ && refine_settled_ != version_ && refine_asked_ != version_) {
+        if (!scene_.refine || last_frame_->plan.meth == *scene_.refine) {
+            refine_settled_ = version_; // nothing to refine
+        } else {
+            refine_asked_ = version_;
+            refine_taken_ = false;
+            refine_scene_ = last_scene_;
+            refine_scene_.meth = *scene_.refine;
+            refine_scene_.accuracy = accuracy_level::none;
+            ask_refinement = true;
+        }
+    }
     // A pond held back (may_render false) is woken by the pond it yields to.
     if (moving_ && may_render) next_wake = std::min(next_wake, next_due_);
     watch_locked(now, next_wake, held);
     std::uint64_t frame_no = frame_no_;
     lk.unlock();
+    if (ask_refinement) wake_();
 
     auto encode_start = steady_clock::now();
     for (auto& [key, group] : groups) {
@@ -358,6 +393,71 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     double encode_ms = groups.empty() ? 0 : seconds_d(steady_clock::now() - encode_start).count() * 1e3;
     account(now, rendered ? render_ms_.load() : 0, encode_ms, rendered);
     return rendered ? step_result::rendered : step_result::idle;
+}
+
+void live_pond::stop_refinement_locked() {
+    if (refine_stop_) refine_stop_->request("pond " + name_ + ": the water moves again");
+    refined_frame_.reset();
+}
+
+std::optional<live_pond::refinement> live_pond::take_refinement(const render_stop* also) {
+    std::lock_guard lk(mu_);
+    if (refine_asked_ != version_ || refine_taken_ || refine_settled_ == version_ || viewers_.empty())
+        return std::nullopt;
+    refine_taken_ = true;
+    refinement r;
+    r.s = refine_scene_;
+    r.version = refine_asked_;
+    r.stop = std::make_shared<render_stop>(also);
+    r.stop->set_deadline(steady_clock::now() + std::chrono::duration_cast<steady_clock::duration>(
+                                                   seconds_d(lim_.rest_deadline_s)),
+                         "pond " + name_ + ": refinement past limits.rest_deadline_s");
+    refine_stop_ = r.stop;
+    return r;
+}
+
+void live_pond::refinement_done(const refinement& r, std::shared_ptr<frame> f, const std::string& backend_name) {
+    {
+        std::lock_guard lk(mu_);
+        if (refine_stop_ == r.stop) refine_stop_.reset();
+        if (r.version != version_ || !f) {
+            ++server_metrics().refinements_stopped;
+            // Stopped because the water moved: the new version asks its own
+            // when it is still. Failed or past its deadline: not again.
+            if (r.version == version_) refine_settled_ = r.version;
+            return;
+        }
+        refine_settled_ = r.version;
+        f->serial = 0; // rendered by another lane's backend: its fields are on the host
+        refined_frame_ = std::move(f);
+        refined_version_ = r.version;
+        refined_backend_ = backend_name;
+    }
+    wake_();
+}
+
+bool live_pond::install_refined_locked() {
+    if (!refined_frame_) return false;
+    std::shared_ptr<frame> f = std::move(refined_frame_);
+    if (refined_version_ != version_ || version_ != rendered_version_) return false;
+    nlohmann::json passes = nlohmann::json::array();
+    for (auto& p : f->times) passes.push_back({{"name", p.name}, {"ms", p.ms}});
+    last_meta_ = {{"type", "frame"},
+                  {"time", refine_scene_.time},
+                  {"method", std::string(to_string(f->plan.meth))},
+                  {"passes", passes},
+                  {"render_ms", f->total_ms()},
+                  {"plan", f->plan.to_json()},
+                  {"impulses", nlohmann::json::array()},
+                  {"refined", true},
+                  {"refined_on", refined_backend_}};
+    last_scene_ = refine_scene_;
+    last_frame_ = std::move(f);
+    cache_.clear();
+    ++frame_no_;
+    last_meta_["frame"] = frame_no_;
+    ++server_metrics().refinements_sent;
+    return true;
 }
 
 } // namespace pond

@@ -114,6 +114,26 @@ class live_pond {
     // For the registry's sweep: when the last viewer left (nullopt: has viewers).
     std::optional<steady_clock::time_point> empty_since() const;
 
+    // Refined when still (docs/live.md): once the pond is still (no live
+    // source, no change pending) and its last frame came from another method
+    // than its scene's `refine`, it asks for one more frame of that method.
+    // The background lane renders it (renderer::refine_ponds) under the fair
+    // policy of every background render; a click or a scene change stops it.
+    // The pond's lane then sends it to every viewer as the current frame,
+    // with "refined": true in its metadata.
+    struct refinement {
+        scene s;                            // the still scene, with the refine method
+        std::uint64_t version = 0;          // the pond's version it refines
+        std::shared_ptr<render_stop> stop;  // requested by a click or a scene change
+    };
+    // Any thread but the pond's lane usually calls these two; both lock.
+    // The refinement the pond waits for, handed out once; its stop follows
+    // `also` (the server's) and has limits.rest_deadline_s.
+    std::optional<refinement> take_refinement(const render_stop* also);
+    // Its result: the frame, or nullptr when it was stopped or failed (a
+    // refinement that failed is not asked again until the pond moves).
+    void refinement_done(const refinement& r, std::shared_ptr<frame> f, const std::string& backend_name);
+
   private:
     struct viewer_entry {
         std::weak_ptr<viewer_sink> sink;
@@ -157,6 +177,20 @@ class live_pond {
     steady_clock::time_point last_render_{};
     std::uint64_t frame_no_ = 0;
     bool resend_ = false;
+    // Refinement (under mu_): the version that asks for one (0: none), whether
+    // the background lane has taken it, the version whose refinement is over
+    // (rendered, failed or not needed), its stop switch while it runs, and the
+    // refined frame waiting for the lane to send it.
+    std::uint64_t refine_asked_ = 0, refine_settled_ = 0;
+    bool refine_taken_ = false;
+    scene refine_scene_;
+    std::shared_ptr<render_stop> refine_stop_;
+    std::shared_ptr<frame> refined_frame_;
+    std::uint64_t refined_version_ = 0;
+    std::string refined_backend_;
+    void stop_refinement_locked();
+    // Its lane's thread: makes the refined frame the current one (true: there was one).
+    bool install_refined_locked();
 
     // Render thread only (no lock): the last frame and its encodings.
     std::shared_ptr<const frame> last_frame_;

@@ -161,6 +161,27 @@ std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, stead
     return {rendered, failed};
 }
 
+void renderer::refine_ponds(backend& b) {
+    if (!ponds_) return;
+    for (auto& p : ponds_->all()) {
+        std::optional<live_pond::refinement> r = p->take_refinement(&server_stop_);
+        if (!r) continue;
+        std::shared_ptr<frame> f;
+        try {
+            render_request rq;
+            rq.s = r->s;
+            rq.stop = r->stop.get();
+            f = std::make_shared<frame>(b.render(rq));
+        } catch (const render_stopped&) {
+            // a click or a scene change: the water moves again
+        } catch (const std::exception& e) {
+            log_line("error: pond " + p->name() + ": refinement failed: " + e.what());
+            server_metrics().error("render_failed");
+        }
+        p->refinement_done(*r, std::move(f), b.name());
+    }
+}
+
 void renderer::run_live(std::function<void(const std::string&)> on_failure) {
     std::unique_ptr<backend> b;
     try {
@@ -253,7 +274,10 @@ void renderer::run_background(int index) {
         }
         // The first background thread also steps the ponds whose frames are
         // too costly for the live lane (one pond, one lane: never two threads).
-        if (index == 0) step_ponds(*b, live_pond::lane::background, next_wake);
+        if (index == 0) {
+            step_ponds(*b, live_pond::lane::background, next_wake);
+            refine_ponds(*b);
+        }
         std::unique_lock lk(mu_);
         if (!jobs_.empty() || stopping_) continue;
         background_cv_.wait_until(lk, next_wake, [this] { return background_kicked_ || stopping_ || !jobs_.empty(); });

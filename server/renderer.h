@@ -65,6 +65,8 @@ class renderer {
     void fall_back_to_cpu(std::unique_ptr<backend>& b);
     // Steps the ponds of one lane; lowers next_wake. Returns (rendered, failed).
     std::pair<int, int> step_ponds(backend& b, live_pond::lane lane, steady_clock::time_point& next_wake);
+    // Background lane: renders the refinements that still ponds ask for (live_pond::take_refinement).
+    void refine_ponds(backend& b);
 
     const std::string which_;
     const server_limits lim_;

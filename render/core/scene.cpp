@@ -262,6 +262,13 @@ void apply(scene& s, const json& j, const parse_options& opt) {
             else if (a == "exact") s.accuracy = accuracy_level::exact;
             else if (!v.is_string()) throw scene_error(k, "must be a string, got " + type_name(v));
             else throw scene_error(k, "must be one of fast, balanced, exact, got " + shown(v));
+        } else if (k == "refine") {
+            std::string r = v.is_string() ? v.get<std::string>() : "";
+            if (r == "none") s.refine.reset();
+            else if (r == "exact") s.refine = method::exact;
+            else if (r == "reference") s.refine = method::reference;
+            else if (!v.is_string()) throw scene_error(k, "must be a string, got " + type_name(v));
+            else throw scene_error(k, "must be one of exact, reference, none, got " + shown(v));
         } else if (k == "kernel") {
             s.kernel = integer(v, k, 1, scene_limits::max_kernel);
             if (s.kernel % 2 == 0) throw scene_error(k, "must be odd, got " + shown(v));
@@ -370,6 +377,7 @@ json to_json(const scene& s) {
           {"reflection_order", s.waves.reflection_order}}},
         {"impulses", imp},
         {"camera", to_json(s.camera)},
+        {"refine", s.refine ? std::string(to_string(*s.refine)) : std::string("none")},
     };
     // A scene that asked for an accuracy keeps asking for it; the frame's plan
     // says which method that chose.

@@ -10,6 +10,7 @@
 #include "field.h"
 
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -102,6 +103,10 @@ struct scene {
     waves_desc waves;
     std::vector<impulse> impulses = default_impulses();
     camera_desc camera;
+    // Live ponds only: the method of the one frame a pond renders once it is
+    // still (docs/live.md "Refined when still"); nullopt: none. exact or
+    // reference. A single render ignores it.
+    std::optional<method> refine = method::exact;
 };
 
 // Limits of the validator (also published in proto/scene.schema.json).

@@ -68,6 +68,13 @@ if(POND_SYSTEM_PYTHON)
     set_tests_properties(server.fair.${t} PROPERTIES TIMEOUT 120 LABELS "server;fair")
   endforeach()
   set_tests_properties(server.fair.a_calm_pond_keeps_its_frames PROPERTIES RUN_SERIAL TRUE)
+  # Refined when still (issue 16): the one exact frame of a still pond.
+  foreach(t one_refined_frame_when_still a_click_stops_a_refinement refine_none_sends_no_refined_frame)
+    add_test(NAME server.refine.${t}
+             COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_refine.py
+                     --server $<TARGET_FILE:pond-server> --backend auto ${t})
+    set_tests_properties(server.refine.${t} PROPERTIES TIMEOUT 120 LABELS server)
+  endforeach()
   # The REST API's answers, byte for byte, against a recording (rest_golden.json).
   set(golden_args "")
   if(CMAKE_CXX_FLAGS MATCHES "sanitize")

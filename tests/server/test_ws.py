@@ -409,9 +409,9 @@ async def examples_and_schemas_match_the_server():
                 check_against_schema("server." + m["type"], m)
                 seen.add(m["type"])
         assert {"impulse", "scene", "frame", "stats"} <= seen, seen
-        for name in ("impulse", "error", "stats", "scene", "frame"):
+        for name in ("impulse", "error", "stats", "scene", "frame", "frame_refined"):
             with open(os.path.join(ex, "server", name + ".json")) as f:
-                check_against_schema("server." + name, json.load(f))
+                check_against_schema("server." + name.split("_")[0], json.load(f))
         # Every invalid example gets the error it documents.
         for name in sorted(os.listdir(os.path.join(ex, "invalid"))):
             with open(os.path.join(ex, "invalid", name)) as f:

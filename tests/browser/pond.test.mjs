@@ -167,6 +167,34 @@ test('a drag sends a rate-limited trail (<= 20/s, no rate_limited errors)', { ti
   await page.close();
 });
 
+test('a still pond shows its refined frame with a label, gone once the water moves', { timeout: TEST_TIMEOUT }, async () => {
+  const page = await openPond(`r-${uniq}`);
+  const label = page.locator('#refined');
+  // A new pond is still water: its refined frame comes at once.
+  await waitFor(page, () => !document.getElementById('refined').hidden, null, { what: 'the refined label on a new pond' });
+  assert.match(await label.textContent(), /^refined · exact · \d+ ms$/);
+  // Damped waves: a pebble dies in about 1.3 s (docs/live.md).
+  const f0 = await page.evaluate(() => window.pond.frames.lastMeta.frame);
+  await page.evaluate(() => window.pond.send({ type: 'scene', scene: { waves: { beta: 8 } } }));
+  await waitFor(page, (f0) => window.pond.frames.lastMeta.refined && window.pond.frames.lastMeta.frame > f0 + 1, f0, {
+    what: 'the refined frame of the changed scene',
+  });
+  await page.evaluate(() => window.pond.impulse(0.5, 0.5));
+  await waitFor(page, () => document.getElementById('refined').hidden, null, { what: 'the label to go when the water moves' });
+  const moving = await page.evaluate(() => window.pond.frames.lastMeta);
+  assert.equal(moving.refined, false);
+  await waitFor(page, () => !document.getElementById('refined').hidden, null, {
+    what: 'the refined label once the water is still', timeout: 15000,
+  });
+  const still = await page.evaluate(() => window.pond.frames.lastMeta);
+  assert.equal(still.refined, true);
+  assert.equal(still.method, 'exact');
+  assert.match(await label.textContent(), new RegExp(`^refined · exact · ${Math.round(still.render_ms)} ms$`));
+  figures.refined = { method: still.method, render_ms: still.render_ms, refined_on: still.refined_on };
+  assert.deepEqual(page.problems, []);
+  await page.close();
+});
+
 test('toggling an effect changes the plan shown, and every viewer of the pond follows', { timeout: TEST_TIMEOUT }, async () => {
   const name = `c-${uniq}`;
   const page = await openPond(name);

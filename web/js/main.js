@@ -254,6 +254,10 @@ function showFrame(meta) {
   chart.update(meta.passes);
   $('pass-total').textContent = meta.render_ms != null ? `${fmt(meta.render_ms, 3)} ms` : '';
   $('view').dataset.frame = meta.frame;
+  // A still pond's refined frame says so until the water moves again.
+  const badge = $('refined');
+  badge.hidden = !meta.refined;
+  if (meta.refined) badge.textContent = `refined · ${meta.method} · ${Math.round(meta.render_ms ?? 0)} ms`;
 }
 
 // The latency figures change only as frames arrive, so they are shown when

@@ -8,7 +8,7 @@
 // median is at most 0.5 ms over today's (level 1, Z_RLE, Up). Then the whole
 // per-frame encode (tone map + PNG, as frame_encoder runs it) before and after.
 //
-//   build/release/server/frame_bench [--runs 21] [--levels 1,2,3,6,9]
+//   build/release/server/frame_bench [--runs 21] [--levels 1,2,3,4,6,9] [--strategies 0,1,3] [--live-only]
 //
 // Timings are wall clock on a shared machine: min and median of --runs.
 #include "core/backend.h"
@@ -82,13 +82,15 @@ int main(int argc, char** argv) {
     int runs = 21;
     std::vector<int> levels = {1, 2, 3, 4, 6, 9};
     std::vector<int> strategies = {0, 1, 3};
+    bool live_only = false; // only the last table (one live frame's whole encode)
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         if (a == "--runs" && i + 1 < argc) runs = std::max(3, std::atoi(argv[++i]));
         else if (a == "--levels" && i + 1 < argc) levels = parse_list(argv[++i]);
         else if (a == "--strategies" && i + 1 < argc) strategies = parse_list(argv[++i]);
+        else if (a == "--live-only") live_only = true;
         else {
-            std::fprintf(stderr, "usage: frame_bench [--runs N] [--levels 1,2,3] [--strategies 0,1,3]\n");
+            std::fprintf(stderr, "usage: frame_bench [--runs N] [--levels 1,2,3] [--strategies 0,1,3] [--live-only]\n");
             return 2;
         }
     }
@@ -117,6 +119,7 @@ int main(int argc, char** argv) {
     std::printf("# frame_bench: PNG bytes and encode time per setting (%d runs each, min / median ms)\n\n", runs);
     std::printf("Today: level 1, rle, up. Rule: fewest bytes with median <= today's median + 0.5 ms.\n\n");
     for (const image_case& c : cases) {
+        if (live_only) break;
         struct row {
             png_settings s;
             std::size_t bytes;
@@ -154,39 +157,42 @@ int main(int argc, char** argv) {
 
     // The whole encode of one live frame (what frame_encoder does at the grid's
     // size), today's path against the ramp8 and rgb paths with the defaults.
-    std::printf("## One live frame: tone map + PNG (the defaults of image.h), %d runs\n\n", runs);
-    std::printf("| frame | path | bytes | min ms | median ms |\n|---|---|---|---|---|\n");
-    for (std::size_t k = 0; k < frames.size(); ++k) {
-        const frame& f = frames[k];
+    // The paths take turns, one run each a round, so that the machine's load
+    // falls on all of them alike.
+    struct path {
+        std::string frame, name;
+        std::function<std::string()> run;
+    };
+    std::vector<path> ps;
+    for (const frame& f : frames) {
         const int n = f.e.n;
         const std::string name = "caustics " + std::to_string(n) + "²";
-        struct path {
-            const char* name;
-            std::function<std::string()> run;
-        };
-        std::vector<path> ps = {
-            {"today: tonemap_caustics + RGB (level 1, rle, up)",
-             [&] { return encode_png_rgb8(n, n, tonemap_caustics(f.e, f.e_flat, {}).data(), today); }},
-            {"tone map to RGB alone", [&] { return std::string(tonemap_caustics(f.e, f.e_flat, {}).size(), 'x'); }},
-            {"ramp index alone", [&] { return std::string(ramp_index_view(f, view::caustics).size(), 'x'); }},
-            {"rgb: encode_view png (defaults)", [&] { return encode_view(f, view::caustics, format::png); }},
-            {"ramp8: encode_view png-index (defaults)", [&] { return encode_view(f, view::caustics, format::png_index); }},
-        };
-        for (const path& p : ps) {
-            std::size_t bytes = p.run().size();
-            timing t = time_it(runs, [&] { (void)p.run(); });
-            std::printf("| %s | %s | %zu | %.3f | %.3f |\n", name.c_str(), p.name, bytes, t.min_ms, t.median_ms);
-        }
+        ps.push_back({name, "today: tonemap_caustics + RGB (level 1, rle, up)",
+                      [&f, n, today] { return encode_png_rgb8(n, n, tonemap_caustics(f.e, f.e_flat, {}).data(), today); }});
+        ps.push_back({name, "tone map to RGB alone", [&f] { return std::string(tonemap_caustics(f.e, f.e_flat, {}).size(), 'x'); }});
+        ps.push_back({name, "ramp index alone", [&f] { return std::string(ramp_index_view(f, view::caustics).size(), 'x'); }});
+        ps.push_back({name, "rgb: encode_view png (defaults)", [&f] { return encode_view(f, view::caustics, format::png); }});
+        ps.push_back({name, "ramp8: encode_view png-index (defaults)",
+                      [&f] { return encode_view(f, view::caustics, format::png_index); }});
     }
-    {
-        std::size_t today_bytes = encode_png_rgb8(sv.width, sv.height, sv.rgb.data(), today).size();
-        timing tt = time_it(runs, [&] { (void)encode_png_rgb8(sv.width, sv.height, sv.rgb.data(), today); });
-        std::size_t now_bytes = encode_image(sv, format::png).size();
-        timing tn = time_it(runs, [&] { (void)encode_image(sv, format::png); });
-        std::printf("| scene 512x384 | today: RGB (level 1, rle, up) | %zu | %.3f | %.3f |\n", today_bytes, tt.min_ms,
-                    tt.median_ms);
-        std::printf("| scene 512x384 | encode_image png (defaults) | %zu | %.3f | %.3f |\n", now_bytes, tn.min_ms,
-                    tn.median_ms);
+    ps.push_back({"scene 512x384", "today: RGB (level 1, rle, up)",
+                  [&sv, today] { return encode_png_rgb8(sv.width, sv.height, sv.rgb.data(), today); }});
+    ps.push_back({"scene 512x384", "encode_image png (defaults)", [&sv] { return encode_image(sv, format::png); }});
+    const int rounds = runs * 3;
+    std::vector<std::vector<double>> t(ps.size());
+    for (auto& p : ps) (void)p.run(); // warm
+    for (int r = 0; r < rounds; ++r)
+        for (std::size_t k = 0; k < ps.size(); ++k) {
+            auto t0 = std::chrono::steady_clock::now();
+            (void)ps[k].run();
+            t[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+    std::printf("## One live frame: tone map + PNG (the defaults of image.h), %d rounds, paths in turn\n\n", rounds);
+    std::printf("| frame | path | bytes | min ms | median ms |\n|---|---|---|---|---|\n");
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+        std::sort(t[k].begin(), t[k].end());
+        std::printf("| %s | %s | %zu | %.3f | %.3f |\n", ps[k].frame.c_str(), ps[k].name.c_str(), ps[k].run().size(),
+                    t[k].front(), t[k][t[k].size() / 2]);
     }
     return 0;
 }

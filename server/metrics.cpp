@@ -112,7 +112,7 @@ std::string metrics::text(const std::string& backend) const {
     frame_seconds_.write(o, "pond_frame_seconds", "");
     family("pond_pass_seconds", "histogram", "Time of one render pass, by pass name.");
     for (auto& [name, h] : pass_seconds_) h.write(o, "pond_pass_seconds", "pass=\"" + label_escape(name) + "\"");
-    family("pond_encode_seconds", "histogram", "Time to tone-map and PNG-encode one live frame for one (view, size).");
+    family("pond_encode_seconds", "histogram", "Time to tone-map and PNG-encode one live frame for one (view, size, encoding).");
     encode_seconds_.write(o, "pond_encode_seconds", "");
     family("pond_rest_render_seconds", "histogram", "Time of a REST render, render and encode.");
     rest_seconds_.write(o, "pond_rest_render_seconds", "");

@@ -4,7 +4,7 @@
 // (the ramp index as 8-bit grey, the RGB8 frame, the scene view's RGB8) with
 // every zlib level x strategy x filter asked, many times, and prints one
 // markdown table per image: bytes, min and median encode ms, and the setting
-// chosen by the rule of issue 18: the fewest bytes among the settings whose
+// chosen by the rule of docs/frames.md: the fewest bytes among the settings whose
 // median is at most 0.5 ms over today's (level 1, Z_RLE, Up). Then the whole
 // per-frame encode (tone map + PNG, as frame_encoder runs it) before and after.
 //

@@ -232,3 +232,50 @@ test('a client that asks for rgb gets RGB frames: the ramp8 frames through the h
   assert.deepEqual(r.scene, { encoding: 'rgb', width: 512 });
   await page.close();
 });
+
+test('stats and /metrics count the bytes sent: per viewer, per second, by kind and encoding', { timeout: TEST_TIMEOUT }, async () => {
+  const page = await openPage(`pond=ramp-bytes-${uniq}`);
+  const pond = `ramp-bytes-${uniq}`;
+  const r = await page.evaluate(async ({ pond, scene }) => {
+    const enc = new TextEncoder();
+    const ws = new WebSocket(`ws://${location.host}/ws?pond=${pond}`);
+    ws.binaryType = 'arraybuffer';
+    let received = 0; // payload bytes of every message before the one at hand
+    let largest = 0;
+    const stats = [];
+    await new Promise((resolve, reject) => {
+      ws.onopen = () => ws.send(JSON.stringify({ type: 'hello', version: 1, encoding: 'ramp8' }));
+      ws.onerror = () => reject(new Error('websocket error'));
+      ws.onmessage = (ev) => {
+        const n = typeof ev.data === 'string' ? enc.encode(ev.data).length : ev.data.byteLength;
+        if (typeof ev.data === 'string') {
+          const m = JSON.parse(ev.data);
+          if (m.type === 'hello') window.pond.send({ type: 'scene', scene });
+          if (m.type === 'stats') stats.push({ bytes_sent: m.bytes_sent, bytes_per_second: m.bytes_per_second, received_before: received, fps: m.fps });
+          if (stats.length >= 3) resolve();
+        }
+        received += n;
+        largest = Math.max(largest, n);
+      };
+      setTimeout(() => reject(new Error(`3 stats did not come in 15 s (${stats.length})`)), 15000);
+    });
+    const metrics = await (await fetch('/metrics')).text();
+    ws.close();
+    return { stats, largest, metrics };
+  }, { pond, scene: RIPPLES });
+  for (const s of r.stats) {
+    // Counted when a write completes, so at most the one write in flight when stats was made is not in it.
+    const gap = s.received_before - s.bytes_sent;
+    assert.ok(gap >= 0 && gap <= r.largest, `stats said ${s.bytes_sent} bytes sent; ${s.received_before} had arrived before it (largest message ${r.largest})`);
+  }
+  const last = r.stats[r.stats.length - 1];
+  assert.ok(last.bytes_per_second > 1000, `bytes_per_second ${last.bytes_per_second} while frames flow at ${last.fps} fps`);
+  const value = (re) => Number((r.metrics.match(re) || [])[1]);
+  assert.ok(value(/^pond_ws_sent_bytes_total\{kind="frame"\} (\d+)$/m) >= last.bytes_sent / 2, 'pond_ws_sent_bytes_total{kind="frame"}');
+  assert.ok(value(/^pond_ws_sent_bytes_total\{kind="text"\} (\d+)$/m) > 0, 'pond_ws_sent_bytes_total{kind="text"}');
+  assert.ok(value(/^pond_ws_sent_bytes_per_second (\d+)$/m) > 0, 'pond_ws_sent_bytes_per_second');
+  assert.ok(value(/^pond_ws_sent_bytes_per_viewer_per_second (\d+)$/m) > 0, 'pond_ws_sent_bytes_per_viewer_per_second');
+  assert.ok(value(/^pond_frame_bytes_count\{encoding="ramp8"\} (\d+)$/m) > 0, 'pond_frame_bytes{encoding="ramp8"}');
+  figures.stats = last;
+  await page.close();
+});

@@ -55,6 +55,13 @@ float clamp01(float x) { return std::clamp(x, 0.0f, 1.0f); }
 float fract(float x) { return x - std::floor(x); }
 
 constexpr float inf = 1e30f;
+// The surface march's slab is |z| <= max|h| + slab_pad W: ten times the float
+// rounding of a point on the ray 20 W from the eye (the farthest camera), so
+// that a ray through the slab's bottom is under the water there.
+constexpr float slab_pad = 1e-4f;
+// The beam under water is averaged over this many pixels' width (a box a
+// little wider than the pixel: a thin line then shades its pixels evenly).
+constexpr float beam_pixels = 1.5f;
 const v3 horizon{0.78f, 0.86f, 0.93f}, zenith{0.28f, 0.52f, 0.82f}, ground{0.42f, 0.44f, 0.40f};
 const v3 coping{0.93f, 0.93f, 0.90f}, paving{0.58f, 0.60f, 0.55f};
 const v3 tile{0.82f, 0.88f, 0.90f}, deep{0.05f, 0.20f, 0.26f}, underside{0.20f, 0.20f, 0.22f};
@@ -64,11 +71,13 @@ struct tracer {
     const field& h;
     const std::uint8_t* floor;
     float W, D, delta, hb, zr, rim;
-    v3 sun;
+    float pix; // a pixel's angle, radians (its width at distance r: r pix)
+    v3 sun, eye;
 
     tracer(const view_setup& s, const field& hf, const std::uint8_t* fl)
         : v(s), h(hf), floor(fl), W(float(s.width_m)), D(float(s.depth)), delta(float(s.delta)),
-          hb(float(s.h_bound)), zr(float(s.rim_height)), rim(float(s.rim_width)), sun(to_v3(s.sun)) {}
+          hb(float(s.h_bound)), zr(float(s.rim_height)), rim(float(s.rim_width)),
+          pix(float(2 * s.tan_half_fov / std::max(s.height, 1))), sun(to_v3(s.sun)), eye(to_v3(s.eye)) {}
 
     // Bilinear over the cell centres, clamped at the edges.
     void cell(float x, float y, int& i0, int& j0, float& fx, float& fy) const {
@@ -112,13 +121,32 @@ struct tracer {
         disk *= disk, disk *= disk; // s^1024
         return c + (0.25f * glow + 3.0f * disk) * v3{1.0f, 0.95f, 0.80f};
     }
-    // Wall k (x = 0, x = W, y = 0, y = W) at P: tiles, darker toward the floor.
-    v3 wall_colour(v3 p, int k) const {
+    // The fraction of [x - f/2, x + f/2] that the grout covers: lines of width
+    // 0.04 at every integer, box-filtered over the pixel's footprint f (both in
+    // tiles). Point-sampled, the grout (under a pixel wide from most cameras)
+    // broke into isolated dark pixels: the other specks of issue 17.
+    static float grout(float x, float f) {
+        constexpr static float w = 0.04f;
+        if (f < 1e-3f) return fract(x) < w ? 1.0f : 0.0f;
+        auto ramp = [](float y) { return std::floor(y) * w + std::min(fract(y), w); }; // integral of the lines
+        return std::min((ramp(x + 0.5f * f) - ramp(x - 0.5f * f)) / f, 1.0f);
+    }
+    // Wall k (x = 0, x = W, y = 0, y = W) at P, seen along unit d after a path
+    // of `travelled` from the eye: tiles, darker toward the floor.
+    v3 wall_colour(v3 p, int k, v3 d, float travelled) const {
         float u = k < 2 ? p.y : p.x;
         float g = W / 12.0f;
-        bool line = fract(u / g) < 0.04f || fract((p.z + D) / g) < 0.04f;
+        // A pixel's width there, in tiles, stretched as the wall turns away.
+        float across = std::max(std::fabs(k < 2 ? d.x : d.y), 0.25f);
+        float f = travelled * pix / (across * g);
+        // Rows of tiles from the floor up that end in half a tile at the top: no
+        // strip thinner than a pixel along the top edge (a cut-away wall's
+        // silhouette), no grout line on it.
+        float gv = (D + zr) / (std::max(0.0f, std::round((D + zr) / g - 0.5f)) + 0.5f);
+        float gu = grout(u / g, f), gz = grout((p.z + D) / gv, f * g / gv);
+        float line = 1.0f - (1.0f - gu) * (1.0f - gz);
         float shade = 0.55f + 0.45f * clamp01((p.z + D) / (D + zr));
-        return (shade * (line ? 0.80f : 1.0f)) * tile;
+        return (shade * (1.0f - 0.20f * line)) * tile;
     }
     v3 deck(v3 p) const {
         float dx = std::max(std::max(-p.x, p.x - W), 0.0f), dy = std::max(std::max(-p.y, p.y - W), 0.0f);
@@ -133,45 +161,103 @@ struct tracer {
         k = tx <= ty ? (d.x > 0 ? 1 : 0) : (d.y > 0 ? 3 : 2);
         return std::max(std::min(tx, ty), 0.0f);
     }
-    // The refracted ray under water, from S along unit t.
-    v3 underwater(v3 s, v3 t) const {
+    // The refracted ray under water, from S along unit t; r: the length under
+    // water, facing: |cos| of the angle at which it meets what it ends on.
+    v3 underwater(v3 s, v3 t, float travelled, float& r, float& facing) const {
         int k;
         float ts = to_side(s, t, k);
         float tf = t.z < 0 ? (-D - s.z) / t.z : inf;
         v3 c;
-        float r;
         if (tf <= ts) {
             r = std::max(tf, 0.0f);
             v3 q = s + r * t;
             c = floor_at(q.x, q.y);
+            facing = std::fabs(t.z);
         } else {
             r = ts;
             v3 p = s + r * t;
             if (t.z > 0 && p.z > 0) c = deep; // rises to the surface from below: not traced further
-            else c = v.wall[k] ? wall_colour(p, k) : sky(t); // cutaway: leaves through the side
+            else c = v.wall[k] ? wall_colour(p, k, t, travelled + r) : sky(t); // cutaway: leaves through the side
+            facing = std::fabs(k < 2 ? t.x : t.y);
         }
         if (v.extinction > 0) c = std::exp(-float(v.extinction) * r) * c;
         return c;
     }
-    // The eye ray meets water at P, the interface's normal N (pointing out of the water).
-    // Twin of scene_view.glsl:enter_water(); change both.
-    v3 enter_water(v3 p, v3 d, v3 nrm) const {
-        float c = -dot(d, nrm);
-        if (c < 0) nrm = -1.0f * nrm, c = -c; // the back of a steep wave
-        v3 r = d + (2.0f * c) * nrm;
+    // What the eye sees along unit d where it meets the water at Q (normal n,
+    // pointing out of the water) after a path of `travelled`: Fresnel's mix of
+    // the reflected sky and the refracted ray's end (underwater(): r_len,
+    // facing). t, rd: the refracted and reflected directions; false at total
+    // internal reflection (the sky only). A reflection that points below the
+    // horizon (the back of a wave seen at a grazing angle) is reflected again
+    // by the mean water plane, not shown as the ground.
+    bool at_water(v3 q, v3 d, v3 n, float travelled, v3& colour, float& r_len, float& facing, v3& t,
+                  v3& rd, bool trace_under = true) const {
+        float c = -dot(d, n);
+        if (c < 0) n = -1.0f * n, c = -c; // the back of a steep wave
+        rd = d + (2.0f * c) * n;
+        rd.z = std::fabs(rd.z);
         float n1 = float(v.n1), n2 = float(v.n2), eta = n1 / n2;
         float k = 1.0f - eta * eta * (1.0f - c * c);
-        if (k < 0) return sky(r); // total internal reflection
+        if (k < 0) { // total internal reflection
+            if (trace_under) colour = sky(rd);
+            return false;
+        }
         float ct = std::sqrt(k);
+        t = eta * d + (eta * c - ct) * n;
+        if (!trace_under) return true;
         float tr = 1.0f;
         if (v.fresnel) {
             float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
             float rp = (n1 * ct - n2 * c) / (n1 * ct + n2 * c);
             tr = 1.0f - 0.5f * (rs * rs + rp * rp);
         }
-        v3 t = eta * d + (eta * c - ct) * nrm;
-        v3 under = underwater(p, t);
-        return (1.0f - tr) * sky(r) + tr * under;
+        colour = (1.0f - tr) * sky(rd) + tr * underwater(q, t, travelled, r_len, facing);
+        return true;
+    }
+    // The eye ray meets water at P, the interface's normal N (pointing out of
+    // the water); surface: P is on the heightfield (else on a cut-away side).
+    // The pixel's beam, beam_pixels pixels wide, has a footprint on the water
+    // ws long in the plane of incidence (along u); each point of it reflects
+    // and refracts with the surface's own normal there. Where the refracted
+    // beam's end is narrower than two cells and the reflected one turns by
+    // under 0.25 rad, the one ray; else the average of `taps` rays along the
+    // footprint (at most 8), so that what is narrower
+    // than a pixel there (the floor's dark edge at the foot of a wall, where
+    // the lobe's light leaves the pool, seen at a slant or through a wave; a
+    // wave's glints at a grazing angle) shades every pixel it crosses instead
+    // of one in a few: the last specks of issue 17.
+    // Twin of scene_view.glsl:enter_water(); change both.
+    v3 enter_water(v3 p, v3 d, v3 nrm, float travelled, bool surface) const {
+        v3 centre{0, 0, 0}, t{0, 0, 0}, rd;
+        float r_len = 0, facing = 1;
+        if (!at_water(p, d, nrm, travelled, centre, r_len, facing, t, rd)) return centre;
+        float c = -dot(d, nrm);
+        if (c < 0) nrm = -1.0f * nrm, c = -c;
+        const float px = beam_pixels * pix;
+        v3 u = d + c * nrm; // d along the surface
+        float ul = std::sqrt(dot(u, u));
+        if (ul < 1e-3f) return centre; // straight in: the beam is round and as wide as the pixel
+        u = (1.0f / ul) * u;
+        const float ws = travelled * px / std::max(c, 0.05f);
+        v3 t0 = t, t1 = t, r0 = rd, r1 = rd, unused;
+        float uf, ug; // (separate: underwater() reads its r after writing facing)
+        for (int e = 0; e < 2; ++e) {
+            v3 q = p + ((e == 0 ? -0.5f : 0.5f) * ws) * u;
+            at_water(q, normalize(q - eye), surface ? normal(q.x, q.y) : nrm, travelled, unused, uf, ug,
+                     e == 0 ? t0 : t1, e == 0 ? r0 : r1, false);
+        }
+        v3 dt = t1 - t0, dr = r1 - r0;
+        float length = (ws * std::fabs(dot(t, nrm)) + r_len * std::sqrt(dot(dt, dt))) / std::max(facing, 0.05f);
+        int taps = std::max(int(std::ceil(length / (2.0f * delta))), int(std::ceil(std::sqrt(dot(dr, dr)) / 0.25f)));
+        taps = std::clamp(taps, 1, 8);
+        if (taps == 1) return centre;
+        v3 sum{0, 0, 0}, ck;
+        for (int k = 0; k < taps; ++k) {
+            v3 q = p + (((float(k) + 0.5f) / float(taps) - 0.5f) * ws) * u;
+            at_water(q, normalize(q - eye), surface ? normal(q.x, q.y) : nrm, travelled, ck, uf, ug, t0, r0);
+            sum = sum + ck;
+        }
+        return (1.0f / float(taps)) * sum;
     }
     v3 normal(float x, float y) const {
         float gx = (height(x + delta, y) - height(x - delta, y)) / (2 * delta);
@@ -209,10 +295,10 @@ struct tracer {
             if (face == 4) return underside; // under the floor
             if (face >= 0 && face < 4 && tn > 0) {
                 v3 p = o + t0 * d;
-                if (v.wall[face]) return wall_colour(p, face); // (a drawn wall faces the camera)
+                if (v.wall[face]) return wall_colour(p, face, d, t0); // (a drawn wall faces the camera)
                 if (p.z <= height(p.x, p.y)) {
                     v3 out = face == 0 ? v3{-1, 0, 0} : face == 1 ? v3{1, 0, 0} : face == 2 ? v3{0, -1, 0} : v3{0, 1, 0};
-                    return enter_water(p, d, out); // into the water through its side
+                    return enter_water(p, d, out, t0, false); // into the water through its side
                 }
             }
         }
@@ -224,8 +310,13 @@ struct tracer {
         float t_end = std::min(t_side, t_floor);
         float a = t0, b = t_end;
         if (d.z < 0) {
-            a = std::max(a, (hb - o.z) / d.z);
-            b = std::min(b, (-hb - o.z) / d.z);
+            // The slab |z| <= max|h|, widened by slab_pad: at its exact bottom
+            // o + t d rounds to either side of the lowest water (all of flat
+            // water), and a ray that reads "above" there missed the surface
+            // and saw the wall or floor unrefracted: the specks of issue 17.
+            const float hs = hb + slab_pad * W;
+            a = std::max(a, (hs - o.z) / d.z);
+            b = std::min(b, (-hs - o.z) / d.z);
         } else {
             b = -inf; // a rising ray in air meets no surface
         }
@@ -260,10 +351,10 @@ struct tracer {
                 return floor_at(q.x, q.y);
             }
             v3 p = o + t_side * d;
-            return v.wall[k] ? wall_colour(p, k) : sky(d);
+            return v.wall[k] ? wall_colour(p, k, d, t_side) : sky(d);
         }
         v3 s = o + th * d;
-        return enter_water(s, d, normal(s.x, s.y));
+        return enter_water(s, d, normal(s.x, s.y), th, true);
     }
 };
 
@@ -327,17 +418,58 @@ std::array<float, 3> trace_pixel(const view_setup& v, const field& h, const std:
     return {c.x, c.y, c.z};
 }
 
+namespace {
+// A display value as an 8-bit level, as to_rgb8() and the GL pass's packUnorm4x8 round it.
+int level(float c) { return static_cast<int>(std::min(c > 0 ? c : 0.0f, 1.0f) * 255.0f + 0.5f); }
+} // namespace
+
+bool stands_out(const std::uint8_t* levels, int width, int height, int i, int j) {
+    if (i <= 0 || j <= 0 || i >= width - 1 || j >= height - 1) return false;
+    for (int c = 0; c < 3; ++c) {
+        int lo = 255, hi = 0;
+        for (int dj = -1; dj <= 1; ++dj) {
+            const std::uint8_t* row = levels + (static_cast<std::size_t>(j + dj) * width + i - 1) * 3 + c;
+            for (int di = 0; di < 3; ++di)
+                if (di != 1 || dj != 0) lo = std::min(lo, int(row[3 * di])), hi = std::max(hi, int(row[3 * di]));
+        }
+        int p = levels[(static_cast<std::size_t>(j) * width + i) * 3 + c];
+        if (p > hi + resolve_levels || p < lo - resolve_levels) return true;
+    }
+    return false;
+}
+
 std::vector<float> trace_view(const view_setup& v, const field& h, const std::uint8_t* floor_rgb) {
     if (h.empty()) throw std::invalid_argument("scene view: the frame has no heightfield");
-    std::vector<float> out(static_cast<std::size_t>(v.width) * v.height * 3);
+    std::vector<float> first(static_cast<std::size_t>(v.width) * v.height * 3);
     const tracer tr(v, h, floor_rgb);
     const v3 eye = to_v3(v.eye);
     parallel_for(v.height, [&](int j0, int j1) {
         for (int j = j0; j < j1; ++j)
             for (int i = 0; i < v.width; ++i) {
                 v3 c = tr.trace(eye, to_v3(eye_ray(v, i, j)));
-                float* o = out.data() + (static_cast<std::size_t>(j) * v.width + i) * 3;
+                float* o = first.data() + (static_cast<std::size_t>(j) * v.width + i) * 3;
                 o[0] = c.x, o[1] = c.y, o[2] = c.z;
+            }
+    });
+    // Twin of scene_view.glsl's RESOLVE pass: a pixel that stands out of its
+    // eight neighbours (where three surfaces meet in a pixel: a corner's tip, a
+    // wall's foot at a pool corner) is traced again at the four points of a
+    // rotated grid and the five averaged.
+    std::vector<std::uint8_t> levels(first.size());
+    for (std::size_t k = 0; k < first.size(); ++k) levels[k] = static_cast<std::uint8_t>(level(first[k]));
+    std::vector<float> out = first;
+    parallel_for(v.height, [&](int j0, int j1) {
+        for (int j = j0; j < j1; ++j)
+            for (int i = 0; i < v.width; ++i) {
+                if (!stands_out(levels.data(), v.width, v.height, i, j)) continue;
+                float* o = out.data() + (static_cast<std::size_t>(j) * v.width + i) * 3;
+                v3 sum{std::clamp(o[0], 0.0f, 1.0f), std::clamp(o[1], 0.0f, 1.0f), std::clamp(o[2], 0.0f, 1.0f)};
+                for (auto [dx, dy] : resolve_offsets) {
+                    v3 c = tr.trace(eye, to_v3(eye_ray(v, i + dx, j + dy)));
+                    sum = sum + v3{std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f), std::clamp(c.z, 0.0f, 1.0f)};
+                }
+                sum = 0.2f * sum;
+                o[0] = sum.x, o[1] = sum.y, o[2] = sum.z;
             }
     });
     return out;

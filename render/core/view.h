@@ -68,8 +68,19 @@ view_setup make_view_setup(const scene& s, const camera_desc& c, const field& h,
 
 // Display RGB per pixel (3 floats, nominally [0, 1]), rows top to bottom.
 // floor_rgb: the floor's texture, N x N RGB8 (the caustics view of the frame).
+// One ray a pixel, then a second pass: a pixel that stands out of its eight
+// neighbours by more than resolve_levels is traced again at resolve_offsets
+// and the five averaged (issue 17: no isolated pixels where surfaces meet).
 std::vector<float> trace_view(const view_setup& v, const field& h, const std::uint8_t* floor_rgb);
-// One pixel (column i, row j): the tests' probe.
+inline constexpr int resolve_levels = 8;
+inline constexpr std::array<std::array<float, 2>, 4> resolve_offsets{
+    {{0.1875f, -0.5625f}, {0.5625f, 0.1875f}, {-0.1875f, 0.5625f}, {-0.5625f, -0.1875f}}}; // a rotated grid
+                                                                                          // 1.5 pixels wide
+// Whether pixel (i, j) of an RGB8 image (width x height x 3) is more than
+// resolve_levels (any channel) outside the range of its eight neighbours;
+// never on the image's border.
+bool stands_out(const std::uint8_t* levels, int width, int height, int i, int j);
+// One pixel (column i, row j), its first ray only: the tests' probe.
 std::array<float, 3> trace_pixel(const view_setup& v, const field& h, const std::uint8_t* floor_rgb,
                                  int i, int j);
 // The eye ray through pixel (i, j), unit length.

@@ -4,6 +4,7 @@
 // Snell's law), Fresnel's normal-incidence reflectance, a camera that moves
 // changes the image, and every hard scene stays finite.
 #include "hard_cases.h"
+#include "outliers.h"
 #include "test_util.h"
 
 #include "core/view.h"
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 using namespace pond;
 using namespace pond::test;
@@ -228,4 +230,33 @@ TEST_CASE("every hard scene gives a finite scene view, from every side") {
             CHECK(ok);
         }
     }
+}
+
+TEST_CASE("the outlier count finds an isolated pixel and passes a smooth edge") {
+    rgb8_image img;
+    img.width = 32, img.height = 24;
+    img.rgb.assign(32 * 24 * 3, 0);
+    for (int j = 0; j < 24; ++j)
+        for (int i = 0; i < 32; ++i)
+            for (int c = 0; c < 3; ++c) img.rgb[(j * 32 + i) * 3 + c] = static_cast<std::uint8_t>(i < 16 ? 60 : 200);
+    auto o = outlier_pixels(img);
+    CHECK(std::count(o.begin(), o.end(), true) == 0); // a hard edge is no speck
+    img.rgb[(10 * 32 + 5) * 3 + 1] = 100; // one channel 40 levels off, inside the dark half
+    o = outlier_pixels(img);
+    CHECK(std::count(o.begin(), o.end(), true) == 1);
+    CHECK(o[10 * 32 + 5]);
+}
+
+// Issue 17: flat water at rest from oblique cameras was sprinkled with
+// isolated pixels on the walls and along the water's far edge (rays through
+// the bottom of a zero-thickness slab read "above the water" and saw the wall
+// or floor unrefracted; point-sampled grout; the floor's dark edge at the
+// foot of a wall point-sampled at a slant). None now, on flat water; on
+// rippled water none away from the caustics (where the floor lit evenly
+// gives another picture, the caustic lines are thinner than a pixel and may
+// stand out, as they should).
+TEST_CASE("oblique cameras see no isolated pixels on flat water, and none off the caustics on rippled water") {
+    check_no_specks("cpu", [](const scene& s) { return render_cpu(s); }, [](const frame& f, const scene& s, const camera_desc& c, view_size z) {
+        return render_scene_view_cpu(f, s, c, z, {});
+    });
 }

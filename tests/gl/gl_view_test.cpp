@@ -3,6 +3,7 @@
 // uploaded frame, and finite on the hard scenes.
 #include "gl_util_test.h"
 #include "hard_cases.h"
+#include "outliers.h"
 
 #include "core/view.h"
 #include "io/image.h"
@@ -96,4 +97,12 @@ TEST_CASE("GL scene view renders every hard scene") {
             CHECK(compare(g, cpu).over8 < 0.1);
         }
     }
+}
+
+TEST_CASE("GL scene view: oblique cameras see no isolated pixels on flat water, none off the caustics on ripples") {
+    backend& gl = shared_gl();
+    check_no_specks("gl", [&](const scene& s) { return render_with(gl, s); },
+                    [&](const frame& f, const scene& s, const camera_desc& c, view_size z) {
+                        return gl.render_scene_view(f, s, c, z, {});
+                    });
 }

@@ -3,6 +3,8 @@
 // map pass's output) into RGBA8 per pixel, read back as RGB8.
 #include "scene_view.h"
 
+#include <algorithm>
+
 namespace pond::gl {
 
 namespace {
@@ -12,7 +14,7 @@ void set3(const program& p, const char* u, const std::array<double, 3>& v) {
 } // namespace
 
 void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, const buffer& floor_rgb,
-                    texture& floor, buffer& out) {
+                    texture& floor, buffer& first, buffer& out) {
     // The tone map's packed RGB8 is an RGB image already: unpack it into a texture.
     glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT);
     floor.ensure(h.n(), GL_RGBA8);
@@ -22,35 +24,44 @@ void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, cons
     glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, h.n(), h.n(), GL_RGB, GL_UNSIGNED_BYTE, nullptr);
     glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    first.ensure(static_cast<std::size_t>(v.width) * v.height * 4);
     out.ensure(static_cast<std::size_t>(v.width) * v.height * 4);
-    const program& p = r.programs.get("scene_view");
-    p.use();
-    glUniform2i(p.loc("size"), v.width, v.height);
-    p.set("n", v.n);
-    set3(p, "eye", v.eye);
-    set3(p, "fwd", v.forward);
-    set3(p, "right_v", v.right);
-    set3(p, "up_v", v.up);
-    set3(p, "sun", v.sun);
-    p.set("tan_half", static_cast<float>(v.tan_half_fov));
-    p.set("aspect", static_cast<float>(v.aspect));
-    p.set("W", static_cast<float>(v.width_m));
-    p.set("D", static_cast<float>(v.depth));
-    p.set("delta", static_cast<float>(v.delta));
-    p.set("hb", static_cast<float>(v.h_bound));
-    p.set("zr", static_cast<float>(v.rim_height));
-    p.set("rim", static_cast<float>(v.rim_width));
-    p.set("cutaway", v.cutaway ? 1 : 0);
-    glUniform4i(p.loc("walls"), v.wall[0], v.wall[1], v.wall[2], v.wall[3]);
-    p.set("n1", static_cast<float>(v.n1));
-    p.set("n2", static_cast<float>(v.n2));
-    p.set("fresnel", v.fresnel ? 1 : 0);
-    p.set("extinction", static_cast<float>(v.extinction));
-    p.set("max_steps", v.max_steps);
-    h.bind_sampler(0);
-    floor.bind_sampler(1);
-    out.bind(GL_SHADER_STORAGE_BUFFER, 2);
-    p.dispatch(v.width, v.height);
+    // The first pass (one ray a pixel) into `first`, then RESOLVE into `out`:
+    // the same uniforms, the pixels that stand out traced again.
+    auto run = [&](const program& p, const buffer* src, buffer& dst) {
+        p.use();
+        glUniform2i(p.loc("size"), v.width, v.height);
+        p.set("n", v.n);
+        set3(p, "eye", v.eye);
+        set3(p, "fwd", v.forward);
+        set3(p, "right_v", v.right);
+        set3(p, "up_v", v.up);
+        set3(p, "sun", v.sun);
+        p.set("tan_half", static_cast<float>(v.tan_half_fov));
+        p.set("aspect", static_cast<float>(v.aspect));
+        p.set("pix", static_cast<float>(2 * v.tan_half_fov / std::max(v.height, 1)));
+        p.set("W", static_cast<float>(v.width_m));
+        p.set("D", static_cast<float>(v.depth));
+        p.set("delta", static_cast<float>(v.delta));
+        p.set("hb", static_cast<float>(v.h_bound));
+        p.set("zr", static_cast<float>(v.rim_height));
+        p.set("rim", static_cast<float>(v.rim_width));
+        p.set("cutaway", v.cutaway ? 1 : 0);
+        glUniform4i(p.loc("walls"), v.wall[0], v.wall[1], v.wall[2], v.wall[3]);
+        p.set("n1", static_cast<float>(v.n1));
+        p.set("n2", static_cast<float>(v.n2));
+        p.set("fresnel", v.fresnel ? 1 : 0);
+        p.set("extinction", static_cast<float>(v.extinction));
+        p.set("max_steps", v.max_steps);
+        h.bind_sampler(0);
+        floor.bind_sampler(1);
+        if (src) src->bind(GL_SHADER_STORAGE_BUFFER, 3);
+        dst.bind(GL_SHADER_STORAGE_BUFFER, 2);
+        p.dispatch(v.width, v.height);
+    };
+    run(r.programs.get("scene_view"), nullptr, first);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    run(r.programs.get("scene_view", {"RESOLVE"}), &first, out);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 

@@ -17,6 +17,7 @@ uniform ivec2 size;
 uniform int n;
 uniform vec3 eye, fwd, right_v, up_v, sun;
 uniform float tan_half, aspect;
+uniform float pix; // a pixel's angle (view.cpp's tracer::pix)
 uniform float W, D, delta, hb, zr, rim;
 uniform int cutaway;
 uniform ivec4 walls;
@@ -26,6 +27,8 @@ uniform float extinction;
 uniform int max_steps;
 
 const float INF = 1e30;
+const float SLAB_PAD = 1e-4; // view.cpp's slab_pad
+const float BEAM_PIXELS = 1.5; // view.cpp's beam_pixels
 const vec3 horizon = vec3(0.78, 0.86, 0.93), zenith = vec3(0.28, 0.52, 0.82), ground = vec3(0.42, 0.44, 0.40);
 const vec3 coping = vec3(0.93, 0.93, 0.90), paving = vec3(0.58, 0.60, 0.55);
 const vec3 tile = vec3(0.82, 0.88, 0.90), deep = vec3(0.05, 0.20, 0.26), underside = vec3(0.20, 0.20, 0.22);
@@ -75,12 +78,23 @@ vec3 sky(vec3 d) {
     return c + (0.25 * glow + 3.0 * disk) * vec3(1.0, 0.95, 0.80);
 }
 
-vec3 wall_colour(vec3 p, int k) {
+// view.cpp's tracer::grout(): the grout lines box-filtered over the pixel's footprint f.
+float grout_ramp(float y) { return floor(y) * 0.04 + min(fract(y), 0.04); }
+float grout(float x, float f) {
+    if (f < 1e-3) return fract(x) < 0.04 ? 1.0 : 0.0;
+    return min((grout_ramp(x + 0.5 * f) - grout_ramp(x - 0.5 * f)) / f, 1.0);
+}
+
+vec3 wall_colour(vec3 p, int k, vec3 d, float travelled) {
     float u = k < 2 ? p.y : p.x;
     float g = W / 12.0;
-    bool line = fract(u / g) < 0.04 || fract((p.z + D) / g) < 0.04;
+    float across = max(abs(k < 2 ? d.x : d.y), 0.25);
+    float f = travelled * pix / (across * g);
+    float gv = (D + zr) / (max(0.0, round((D + zr) / g - 0.5)) + 0.5);
+    float gu = grout(u / g, f), gz = grout((p.z + D) / gv, f * g / gv);
+    float line = 1.0 - (1.0 - gu) * (1.0 - gz);
     float shade = 0.55 + 0.45 * clamp((p.z + D) / (D + zr), 0.0, 1.0);
-    return (shade * (line ? 0.80 : 1.0)) * tile;
+    return (shade * (1.0 - 0.20 * line)) * tile;
 }
 
 vec3 deck(vec3 p) {
@@ -97,50 +111,93 @@ float to_side(vec3 p, vec3 d, out int k) {
     return max(min(tx, ty), 0.0);
 }
 
-vec3 underwater(vec3 s, vec3 t) {
+vec3 underwater(vec3 s, vec3 t, float travelled, out float r, out float facing) {
     int k;
     float ts = to_side(s, t, k);
     float tf = t.z < 0.0 ? (-D - s.z) / t.z : INF;
     vec3 c;
-    float r;
     if (tf <= ts) {
         r = max(tf, 0.0);
         vec3 q = s + r * t;
         c = floor_at(q.x, q.y);
+        facing = abs(t.z);
     } else {
         r = ts;
         vec3 p = s + r * t;
         if (t.z > 0.0 && p.z > 0.0) c = deep;
-        else c = wall_on(k) ? wall_colour(p, k) : sky(t);
+        else c = wall_on(k) ? wall_colour(p, k, t, travelled + r) : sky(t);
+        facing = abs(k < 2 ? t.x : t.y);
     }
     if (extinction > 0.0) c = exp(-extinction * r) * c;
     return c;
-}
-
-// Twin of view.cpp's tracer::enter_water(); change both.
-vec3 enter_water(vec3 p, vec3 d, vec3 nrm) {
-    float c = -dot(d, nrm);
-    if (c < 0.0) { nrm = -nrm; c = -c; }
-    vec3 r = d + (2.0 * c) * nrm;
-    float eta = n1 / n2;
-    float k = 1.0 - eta * eta * (1.0 - c * c);
-    if (k < 0.0) return sky(r);
-    float ct = sqrt(k);
-    float tr = 1.0;
-    if (fresnel != 0) {
-        float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
-        float rp = (n1 * ct - n2 * c) / (n1 * ct + n2 * c);
-        tr = 1.0 - 0.5 * (rs * rs + rp * rp);
-    }
-    vec3 t = eta * d + (eta * c - ct) * nrm;
-    vec3 under = underwater(p, t);
-    return (1.0 - tr) * sky(r) + tr * under;
 }
 
 vec3 surface_normal(float x, float y) {
     float gx = (height(x + delta, y) - height(x - delta, y)) / (2.0 * delta);
     float gy = (height(x, y + delta) - height(x, y - delta)) / (2.0 * delta);
     return normalize(vec3(-gx, -gy, 1.0));
+}
+
+// Twin of view.cpp's tracer::at_water().
+bool at_water(vec3 q, vec3 d, vec3 n, float travelled, out vec3 colour, out float r_len, out float facing,
+              out vec3 t, out vec3 rd, bool trace_under) {
+    colour = vec3(0.0); r_len = 0.0; facing = 1.0; t = vec3(0.0);
+    float c = -dot(d, n);
+    if (c < 0.0) { n = -n; c = -c; }
+    rd = d + (2.0 * c) * n;
+    rd.z = abs(rd.z);
+    float eta = n1 / n2;
+    float k = 1.0 - eta * eta * (1.0 - c * c);
+    if (k < 0.0) {
+        if (trace_under) colour = sky(rd);
+        return false;
+    }
+    float ct = sqrt(k);
+    t = eta * d + (eta * c - ct) * n;
+    if (!trace_under) return true;
+    float tr = 1.0;
+    if (fresnel != 0) {
+        float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
+        float rp = (n1 * ct - n2 * c) / (n1 * ct + n2 * c);
+        tr = 1.0 - 0.5 * (rs * rs + rp * rp);
+    }
+    colour = (1.0 - tr) * sky(rd) + tr * underwater(q, t, travelled, r_len, facing);
+    return true;
+}
+
+// Twin of view.cpp's tracer::enter_water(); change both.
+vec3 enter_water(vec3 p, vec3 d, vec3 nrm, float travelled, bool surface) {
+    vec3 centre, t, rd;
+    float r_len, facing;
+    if (!at_water(p, d, nrm, travelled, centre, r_len, facing, t, rd, true)) return centre;
+    float c = -dot(d, nrm);
+    if (c < 0.0) { nrm = -nrm; c = -c; }
+    float bw = BEAM_PIXELS * pix;
+    vec3 u = d + c * nrm;
+    float ul = sqrt(dot(u, u));
+    if (ul < 1e-3) return centre;
+    u = (1.0 / ul) * u;
+    float ws = travelled * bw / max(c, 0.05);
+    vec3 t0 = t, t1 = t, r0 = rd, r1 = rd, unused, tq, rq;
+    float uf, ug;
+    for (int e = 0; e < 2; ++e) {
+        vec3 q = p + ((e == 0 ? -0.5 : 0.5) * ws) * u;
+        bool ok = at_water(q, normalize(q - eye), surface ? surface_normal(q.x, q.y) : nrm, travelled, unused, uf, ug,
+                           tq, rq, false);
+        if (e == 0) { r0 = rq; if (ok) t0 = tq; } else { r1 = rq; if (ok) t1 = tq; }
+    }
+    vec3 dt = t1 - t0, dr = r1 - r0;
+    float len = (ws * abs(dot(t, nrm)) + r_len * sqrt(dot(dt, dt))) / max(facing, 0.05);
+    int taps = max(int(ceil(len / (2.0 * delta))), int(ceil(sqrt(dot(dr, dr)) / 0.25)));
+    taps = clamp(taps, 1, 8);
+    if (taps == 1) return centre;
+    vec3 sum = vec3(0.0), ck;
+    for (int k = 0; k < taps; ++k) {
+        vec3 q = p + (((float(k) + 0.5) / float(taps) - 0.5) * ws) * u;
+        at_water(q, normalize(q - eye), surface ? surface_normal(q.x, q.y) : nrm, travelled, ck, uf, ug, tq, rq, true);
+        sum += ck;
+    }
+    return (1.0 / float(taps)) * sum;
 }
 
 float fdist(vec3 o, vec3 d, float t) {
@@ -176,10 +233,10 @@ vec3 trace(vec3 o, vec3 d) {
         if (face == 4) return underside;
         if (face >= 0 && face < 4 && tn > 0.0) {
             vec3 p = o + t0 * d;
-            if (wall_on(face)) return wall_colour(p, face);
+            if (wall_on(face)) return wall_colour(p, face, d, t0);
             if (p.z <= height(p.x, p.y)) {
                 vec3 outn = face == 0 ? vec3(-1, 0, 0) : face == 1 ? vec3(1, 0, 0) : face == 2 ? vec3(0, -1, 0) : vec3(0, 1, 0);
-                return enter_water(p, d, outn);
+                return enter_water(p, d, outn, t0, false);
             }
         }
     }
@@ -190,8 +247,9 @@ vec3 trace(vec3 o, vec3 d) {
     float t_end = min(t_side, t_floor);
     float a = t0, b = t_end;
     if (d.z < 0.0) {
-        a = max(a, (hb - o.z) / d.z);
-        b = min(b, (-hb - o.z) / d.z);
+        float hs = hb + SLAB_PAD * W; // view.cpp's slab_pad: a ray through the slab's bottom is under water
+        a = max(a, (hs - o.z) / d.z);
+        b = min(b, (-hs - o.z) / d.z);
     } else {
         b = -INF;
     }
@@ -227,19 +285,64 @@ vec3 trace(vec3 o, vec3 d) {
             return floor_at(q.x, q.y);
         }
         vec3 p = o + t_side * d;
-        return wall_on(k) ? wall_colour(p, k) : sky(d);
+        return wall_on(k) ? wall_colour(p, k, d, t_side) : sky(d);
     }
     vec3 s = o + th * d;
-    return enter_water(s, d, surface_normal(s.x, s.y));
+    return enter_water(s, d, surface_normal(s.x, s.y), th, true);
 }
+
+vec3 clamp01(vec3 c) {
+    return vec3(c.x > 0.0 ? min(c.x, 1.0) : 0.0, c.y > 0.0 ? min(c.y, 1.0) : 0.0, c.z > 0.0 ? min(c.z, 1.0) : 0.0);
+}
+
+// The eye ray through point (qx, qy) of the image, in pixels from its top left corner.
+vec3 eye_ray(float qx, float qy) {
+    float x = (qx / float(size.x) * 2.0 - 1.0) * tan_half * aspect;
+    float y = (1.0 - qy / float(size.y) * 2.0) * tan_half;
+    return normalize(fwd + x * right_v + y * up_v);
+}
+
+#ifndef RESOLVE
+void main() {
+    ivec2 ij = ivec2(gl_GlobalInvocationID.xy);
+    if (ij.x >= size.x || ij.y >= size.y) return;
+    vec3 c = clamp01(trace(eye, eye_ray(float(ij.x) + 0.5, float(ij.y) + 0.5)));
+    px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(c, 1.0));
+}
+#else
+// The second pass (view.cpp's trace_view() and stands_out()): a pixel more
+// than RESOLVE_LEVELS outside the range of its eight neighbours in the first
+// pass's image (first_px) is traced again on a rotated grid, the five averaged.
+layout(std430, binding = 3) readonly buffer first_buf { uint first_px[]; };
+const float RESOLVE_LEVELS = 8.0;
+const vec2 RESOLVE_OFFSETS[4] = vec2[4](vec2(0.1875, -0.5625), vec2(0.5625, 0.1875), vec2(-0.1875, 0.5625), vec2(-0.5625, -0.1875));
+
+vec3 levels_at(ivec2 p) { return floor(unpackUnorm4x8(first_px[p.y * size.x + p.x]).rgb * 255.0 + 0.5); }
 
 void main() {
     ivec2 ij = ivec2(gl_GlobalInvocationID.xy);
     if (ij.x >= size.x || ij.y >= size.y) return;
-    float x = ((float(ij.x) + 0.5) / float(size.x) * 2.0 - 1.0) * tan_half * aspect;
-    float y = (1.0 - (float(ij.y) + 0.5) / float(size.y) * 2.0) * tan_half;
-    vec3 d = normalize(fwd + x * right_v + y * up_v);
-    vec3 c = trace(eye, d);
-    c = vec3(c.x > 0.0 ? min(c.x, 1.0) : 0.0, c.y > 0.0 ? min(c.y, 1.0) : 0.0, c.z > 0.0 ? min(c.z, 1.0) : 0.0);
-    px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(c, 1.0));
+    uint self = first_px[ij.y * size.x + ij.x];
+    bool out_of_range = false;
+    if (ij.x > 0 && ij.y > 0 && ij.x < size.x - 1 && ij.y < size.y - 1) {
+        vec3 lo = vec3(255.0), hi = vec3(0.0);
+        for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di)
+                if (di != 0 || dj != 0) {
+                    vec3 x = levels_at(ij + ivec2(di, dj));
+                    lo = min(lo, x);
+                    hi = max(hi, x);
+                }
+        vec3 p = levels_at(ij);
+        out_of_range = any(greaterThan(p, hi + RESOLVE_LEVELS)) || any(lessThan(p, lo - RESOLVE_LEVELS));
+    }
+    if (!out_of_range) {
+        px[ij.y * size.x + ij.x] = self;
+        return;
+    }
+    vec3 sum = unpackUnorm4x8(self).rgb;
+    for (int k = 0; k < 4; ++k)
+        sum += clamp01(trace(eye, eye_ray(float(ij.x) + 0.5 + RESOLVE_OFFSETS[k].x, float(ij.y) + 0.5 + RESOLVE_OFFSETS[k].y)));
+    px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(0.2 * sum, 1.0));
 }
+#endif

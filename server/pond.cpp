@@ -27,6 +27,25 @@ scene calm_scene() {
 
 } // namespace
 
+// A refinement is a background render like a REST one, admitted by the same
+// limit: "" within it, else why not (a refinement may cost seconds: exact at
+// 512 squared sums 3.1e8 pairs in 0.2 s on still water, 1024 squared 4.8e9).
+std::string live_pond::refinement_refusal(const scene& s) const {
+    if (!s.refine) return "";
+    scene still = s;
+    still.impulses.clear();
+    still.meth = *s.refine;
+    still.accuracy = accuracy_level::none;
+    const render_cost c = estimate_render_cost(still, false);
+    if (c.pairs <= lim_.rest_max_pairs) return "";
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "%s at grid %d sums %.2g cell-floor pairs, and a refinement may sum at most %.2g "
+                  "(limits.rest_max_pairs; none, or a smaller grid)",
+                  std::string(to_string(*s.refine)).c_str(), still.grid, c.pairs, lim_.rest_max_pairs);
+    return buf;
+}
+
 live_pond::live_pond(std::string name, const server_limits& lim, std::function<void()> wake)
     : name_(std::move(name)), lim_(lim), wake_(std::move(wake)), scene_(calm_scene()),
       epoch_(steady_clock::now()), empty_since_(steady_clock::now()) {}
@@ -86,7 +105,10 @@ void live_pond::update_viewer(std::uint64_t viewer, const viewer_prefs& p) {
 void live_pond::leave(std::uint64_t viewer) {
     std::lock_guard lk(mu_);
     viewers_.erase(viewer);
-    if (viewers_.empty()) empty_since_ = steady_clock::now();
+    if (viewers_.empty()) {
+        empty_since_ = steady_clock::now();
+        stop_refinement_locked("its last viewer left"); // asked again when one joins
+    }
 }
 
 int live_pond::viewer_count() const {
@@ -133,7 +155,7 @@ nlohmann::json live_pond::add_impulse(const impulse_request& r, std::uint64_t vi
         ids_.push_back(id);
         ++version_;
         impulse_epoch_ = id;
-        stop_refinement_locked();
+        stop_refinement_locked("the water moves again");
         // Render as soon as the frame rate cap allows: this is click-to-frame latency.
         auto earliest = last_render_ + std::chrono::duration_cast<steady_clock::duration>(
                                            seconds_d(1.0 / lim_.max_fps));
@@ -174,21 +196,9 @@ nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t
         if (auto refusal = cost_refusal(next, estimate_render_cost(next, false),
                                         {lim_.live_max_source_cells, lim_.live_max_pairs}, "live ponds", "scene."))
             throw *refusal;
-        if (next.refine == method::reference) { // a refinement may cost what a live frame may
-            scene still = next;
-            still.impulses.clear();
-            still.meth = method::reference;
-            still.accuracy = accuracy_level::none;
-            const render_cost c = estimate_render_cost(still, false);
-            if (c.pairs > lim_.live_max_pairs) {
-                char buf[200];
-                std::snprintf(buf, sizeof buf,
-                              "scene.refine: reference at grid %d sums %.2g cell-floor pairs, and live ponds "
-                              "allow at most %.2g (exact, or a smaller grid)",
-                              still.grid, c.pairs, lim_.live_max_pairs);
-                throw proto_error("too_much_work", "scene.refine", buf);
-            }
-        }
+        if (patch.contains("refine"))
+            if (std::string why = refinement_refusal(next); !why.empty())
+                throw proto_error("too_much_work", "scene.refine", "scene.refine: " + why);
         if (patch.contains("time")) {
             time0_ = next.time;
             epoch_ = now;
@@ -200,7 +210,7 @@ nlohmann::json live_pond::apply_patch(const nlohmann::json& patch, std::uint64_t
         }
         scene_ = std::move(next);
         ++version_;
-        stop_refinement_locked();
+        stop_refinement_locked("the water moves again");
         next_due_ = now;
         scene shown = scene_;
         shown.time = pond_time_locked(now);
@@ -355,8 +365,11 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     // Still, and its frame not of the refine method: ask the background lane for one.
     bool ask_refinement = false;
     if (!moving_ && refine_settled_ != version_ && refine_asked_ != version_) {
-        if (!scene_.refine || last_frame_->plan.meth == *scene_.refine) {
-            refine_settled_ = version_; // nothing to refine
+        std::string too_costly;
+        if (!scene_.refine || last_frame_->plan.meth == *scene_.refine ||
+            !(too_costly = refinement_refusal(scene_)).empty()) {
+            refine_settled_ = version_; // nothing to refine, or too costly to
+            if (!too_costly.empty()) log_line("renderer: pond " + name_ + ": no refinement: " + too_costly);
         } else {
             refine_asked_ = version_;
             refine_taken_ = false;
@@ -395,8 +408,8 @@ live_pond::step_result live_pond::step(backend& b, steady_clock::time_point now,
     return rendered ? step_result::rendered : step_result::idle;
 }
 
-void live_pond::stop_refinement_locked() {
-    if (refine_stop_) refine_stop_->request("pond " + name_ + ": the water moves again");
+void live_pond::stop_refinement_locked(const char* why) {
+    if (refine_stop_) refine_stop_->request("pond " + name_ + ": " + why);
     refined_frame_.reset();
 }
 
@@ -423,8 +436,12 @@ void live_pond::refinement_done(const refinement& r, std::shared_ptr<frame> f, c
         if (r.version != version_ || !f) {
             ++server_metrics().refinements_stopped;
             // Stopped because the water moved: the new version asks its own
-            // when it is still. Failed or past its deadline: not again.
-            if (r.version == version_) refine_settled_ = r.version;
+            // when it is still. Because the last viewer left: taken again
+            // once one joins. Failed, or past its deadline: not again.
+            if (r.version == version_) {
+                if (viewers_.empty()) refine_taken_ = false;
+                else refine_settled_ = r.version;
+            }
             return;
         }
         refine_settled_ = r.version;

@@ -188,7 +188,8 @@ class live_pond {
     std::shared_ptr<frame> refined_frame_;
     std::uint64_t refined_version_ = 0;
     std::string refined_backend_;
-    void stop_refinement_locked();
+    void stop_refinement_locked(const char* why);
+    std::string refinement_refusal(const scene& s) const;
     // Its lane's thread: makes the refined frame the current one (true: there was one).
     bool install_refined_locked();
 

@@ -53,6 +53,7 @@ void renderer::stop() {
         std::lock_guard lk(mu_);
         stopping_ = true;
     }
+    refine_stop_.request("server: stopping");
     live_cv_.notify_all();
     background_cv_.notify_all();
     if (live_.joinable()) live_.join();
@@ -161,25 +162,36 @@ std::pair<int, int> renderer::step_ponds(backend& b, live_pond::lane lane, stead
     return {rendered, failed};
 }
 
-void renderer::refine_ponds(backend& b) {
-    if (!ponds_) return;
+bool renderer::refine_one(backend& b) {
+    if (!ponds_) return false;
+    {
+        std::lock_guard lk(mu_);
+        if (stopping_ || !jobs_.empty()) return false; // REST renders first
+    }
     for (auto& p : ponds_->all()) {
-        std::optional<live_pond::refinement> r = p->take_refinement(&server_stop_);
+        std::optional<live_pond::refinement> r = p->take_refinement(&refine_stop_);
         if (!r) continue;
+        backend* with = &b;
+        if (r->s.meth == method::reference && b.name() != "cpu") { // GL renders no reference
+            if (!refine_cpu_) refine_cpu_ = make_cpu_backend();
+            with = refine_cpu_.get();
+        }
         std::shared_ptr<frame> f;
         try {
             render_request rq;
             rq.s = r->s;
             rq.stop = r->stop.get();
-            f = std::make_shared<frame>(b.render(rq));
-        } catch (const render_stopped&) {
-            // a click or a scene change: the water moves again
+            f = std::make_shared<frame>(with->render(rq));
+        } catch (const render_stopped& e) {
+            log_line("renderer: pond " + p->name() + ": refinement stopped: " + e.what());
         } catch (const std::exception& e) {
             log_line("error: pond " + p->name() + ": refinement failed: " + e.what());
             server_metrics().error("render_failed");
         }
-        p->refinement_done(*r, std::move(f), b.name());
+        p->refinement_done(*r, std::move(f), with->name());
+        return true;
     }
+    return false;
 }
 
 void renderer::run_live(std::function<void(const std::string&)> on_failure) {
@@ -274,15 +286,17 @@ void renderer::run_background(int index) {
         }
         // The first background thread also steps the ponds whose frames are
         // too costly for the live lane (one pond, one lane: never two threads).
+        bool refined = false;
         if (index == 0) {
             step_ponds(*b, live_pond::lane::background, next_wake);
-            refine_ponds(*b);
+            refined = refine_one(*b);
         }
         std::unique_lock lk(mu_);
-        if (!jobs_.empty() || stopping_) continue;
+        if (!jobs_.empty() || stopping_ || refined) continue;
         background_cv_.wait_until(lk, next_wake, [this] { return background_kicked_ || stopping_ || !jobs_.empty(); });
         background_kicked_ = false;
     }
+    if (index == 0) refine_cpu_.reset();
     b.reset();
 }
 

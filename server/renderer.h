@@ -65,8 +65,10 @@ class renderer {
     void fall_back_to_cpu(std::unique_ptr<backend>& b);
     // Steps the ponds of one lane; lowers next_wake. Returns (rendered, failed).
     std::pair<int, int> step_ponds(backend& b, live_pond::lane lane, steady_clock::time_point& next_wake);
-    // Background lane: renders the refinements that still ponds ask for (live_pond::take_refinement).
-    void refine_ponds(backend& b);
+    // Background lane, thread 0: renders one refinement that a still pond
+    // asks for (live_pond::take_refinement), when no REST render waits.
+    // True when it rendered one (there may be more).
+    bool refine_one(backend& b);
 
     const std::string which_;
     const server_limits lim_;
@@ -80,6 +82,10 @@ class renderer {
     bool live_kicked_ = false, background_kicked_ = false;
     std::atomic<bool> ready_{false};
     render_stop server_stop_;
+    // Every refinement follows this switch (it follows server_stop_): stop()
+    // sets it, since a refinement is no job to finish before exiting.
+    render_stop refine_stop_{&server_stop_};
+    std::unique_ptr<backend> refine_cpu_; // thread 0: reference beside a GL backend (GL has no reference)
     std::string backend_name_, renderer_name_, note_;
     bool live_on_cpu_ = true; // the live backend's on_cpu(): a software GL's REST goes to the CPU backend
     int gl_failures_ = 0; // live renders failed since the last one that worked (live lane)

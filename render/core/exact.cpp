@@ -367,6 +367,7 @@ field run_exact_uniform(const method_inputs& in, const offset_table& t, const fi
                 if (!(fa > 0)) continue;
                 const int q0 = std::max(0, i + t.dq0), q1 = std::min(n - 1, i + t.dq1);
                 const int k0 = std::max(0, j + t.dk0), k1 = std::min(n - 1, j + t.dk1);
+                if (q1 < q0 || k1 < k0) continue; // its light lands beyond a wall
                 const int count = q1 - q0 + 1;
                 for (int kq = k0; kq <= k1; ++kq) {
                     float* row = out.row(kq) + q0;

@@ -69,7 +69,8 @@ if(POND_SYSTEM_PYTHON)
   endforeach()
   set_tests_properties(server.fair.a_calm_pond_keeps_its_frames PROPERTIES RUN_SERIAL TRUE)
   # Refined when still (issue 16): the one exact frame of a still pond.
-  foreach(t one_refined_frame_when_still a_click_stops_a_refinement refine_none_sends_no_refined_frame)
+  foreach(t one_refined_frame_when_still a_click_stops_a_refinement refine_none_sends_no_refined_frame
+            sigterm_stops_a_refinement)
     add_test(NAME server.refine.${t}
              COMMAND ${POND_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_refine.py
                      --server $<TARGET_FILE:pond-server> --backend auto ${t})

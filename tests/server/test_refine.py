@@ -10,6 +10,7 @@ import argparse
 import asyncio
 import os
 import re
+import signal
 import sys
 import time
 
@@ -158,6 +159,27 @@ async def refine_none_sends_no_refined_frame():
         assert metas and not any(m["refined"] for m in metas), metas[-1]
     finally:
         assert s.stop()[0] == 0
+
+
+async def sigterm_stops_a_refinement():
+    """SIGTERM while a still pond's refinement renders (reference at 512^2:
+    seconds): the server exits 0 within the grace + 1 s, not when the
+    refinement would end."""
+    grace = 1.0
+    s = Server(ARGS.server, "--backend", ARGS.backend, config={"limits": {"shutdown_grace_s": grace}})
+    v = await Viewer.join(s, pond="long", size=64)
+    await frames_until_quiet(v)
+    await v.send({"type": "scene", "scene": {"grid": 512, "refine": "reference", "light": {"azimuth": 11}}})
+    await v.next_text("scene")
+    await v.next_frame()  # still water: its refinement starts
+    await asyncio.sleep(0.3)
+    t0 = time.monotonic()
+    s.proc.send_signal(signal.SIGTERM)
+    rc = s.wait(grace + 10, after="SIGTERM during a refinement")
+    dt = time.monotonic() - t0
+    print(f"exit {rc} after {dt:.2f} s (grace {grace} s)")
+    assert rc == 0 and dt < grace + 1, (rc, dt, "".join(s.log[-5:]))
+    assert any("refinement stopped" in line for line in s.log), "".join(s.log[-8:])
 
 
 def main():

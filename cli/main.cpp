@@ -20,7 +20,7 @@ const char* usage =
     "usage: pond <command> [options]\n"
     "\n"
     "  render  [--scene FILE] [--set key.path=value ...] [--heightfield H.npy]\n"
-    "          [--method M] [--time T] [--view caustics|height|scene] [--size WxH] [--format png|png16|npy]\n"
+    "          [--method M] [--time T] [--view caustics|height|scene] [--size WxH] [--format png|png16|png-index|npy]\n"
     "          [--backend gl|cpu|auto] [--exposure X] [--gamma G] [--stretch] --out FILE\n"
     "  plan    [--scene FILE] [--set ...]              print the render plan as JSON\n"
     "  bench   [--grids 128,256] [--methods splat,exact] [--backends cpu,gl] [--runs 7]\n"

@@ -96,7 +96,7 @@ int render_command(const args& a) {
     format fmt;
     std::string fmt_name = opt("--format", ext == "npy" ? "npy" : "png");
     if (!parse_format(fmt_name, fmt))
-        throw usage_error("--format: must be png, png16 or npy, got '" + fmt_name + "'");
+        throw usage_error("--format: must be png, png16, png-index or npy, got '" + fmt_name + "'");
     display_desc d;
     try {
         d.exposure = std::stod(opt("--exposure", "1"));

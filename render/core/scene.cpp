@@ -197,6 +197,7 @@ void apply_camera(camera_desc& c, const json& j, const std::string& p) {
         else if (k == "distance") c.distance = number(v, path, {0.3, 20});
         else if (k == "fov") c.fov = number(v, path, {5, 120});
         else if (k == "cutaway") c.cutaway = boolean(v, path);
+        else if (k == "light_arrow") c.light_arrow = boolean(v, path);
         else unknown(path);
     }
 }
@@ -396,7 +397,8 @@ camera_desc parse_camera(const json& j, const camera_desc& base, const std::stri
 
 json to_json(const camera_desc& c) {
     return {{"yaw", c.yaw}, {"pitch", c.pitch}, {"distance", c.distance}, {"fov", c.fov},
-            {"cutaway", c.cutaway}};
+            {"cutaway", c.cutaway},
+            {"light_arrow", c.light_arrow}};
 }
 
 void set_scene_value(json& j, std::string_view assignment) {

@@ -81,6 +81,7 @@ struct camera_desc {
     double distance = 1.8; // from the pond's centre, in pond widths W
     double fov = 45.0;     // vertical field of view, degrees
     bool cutaway = false;  // the seed's Fig. 2: near walls and deck removed, the water's side shown
+    bool light_arrow = false; // the seed's Fig. 2: the light's direction as an arrow above the pool
 };
 
 // The pebbles a scene gets when it names no impulses: the "default pond".

@@ -72,12 +72,13 @@ struct tracer {
     const std::uint8_t* floor;
     float W, D, delta, hb, zr, rim;
     float pix; // a pixel's angle, radians (its width at distance r: r pix)
-    v3 sun, eye;
+    v3 sun, eye, tip;
 
     tracer(const view_setup& s, const field& hf, const std::uint8_t* fl)
         : v(s), h(hf), floor(fl), W(float(s.width_m)), D(float(s.depth)), delta(float(s.delta)),
           hb(float(s.h_bound)), zr(float(s.rim_height)), rim(float(s.rim_width)),
-          pix(float(2 * s.tan_half_fov / std::max(s.height, 1))), sun(to_v3(s.sun)), eye(to_v3(s.eye)) {}
+          pix(float(2 * s.tan_half_fov / std::max(s.height, 1))), sun(to_v3(s.sun)), eye(to_v3(s.eye)),
+          tip(to_v3(s.arrow_tip)) {}
 
     // Bilinear over the cell centres, clamped at the edges.
     void cell(float x, float y, int& i0, int& j0, float& fx, float& fy) const {
@@ -265,8 +266,70 @@ struct tracer {
         return normalize({-gx, -gy, 1.0f});
     }
 
+    // The light's arrow (the seed's Fig. 2), a twin of scene_view.glsl's
+    // arrow(): a cone (the head: its apex the tip, 0.09 W long, 0.035 W wide
+    // at its base) and a capsule (the shaft, 0.012 W thick) along the light's
+    // direction, 0.45 W from the tip toward the light. Wholly above the deck
+    // (the tip 0.12 W above it, the light above the horizon), so that nothing
+    // of the pool is in front of it. The distance along d to it, or inf; nrm:
+    // its outward normal there.
+    float arrow(v3 o, v3 d, v3& nrm) const {
+        const float length = 0.45f * W, head = 0.09f * W, head_r = 0.035f * W, shaft_r = 0.012f * W;
+        const v3 ax = sun;
+        float best = inf;
+        // The shaft: a capsule from pa to pb.
+        v3 pa = tip + head * ax, pb = tip + length * ax, ba = pb - pa, oa = o - pa;
+        float baba = dot(ba, ba), bard = dot(ba, d), baoa = dot(ba, oa), rdoa = dot(d, oa), oaoa = dot(oa, oa);
+        float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
+        float disc = qb * qb - qa * qc;
+        if (disc >= 0 && qa > 1e-12f) {
+            float t = (-qb - std::sqrt(disc)) / qa, y = baoa + t * bard;
+            if (y > 0 && y < baba) {
+                if (t > 0) best = t;
+            } else {
+                v3 oc = y <= 0 ? oa : o - pb;
+                float b2 = dot(d, oc), c2 = dot(oc, oc) - shaft_r * shaft_r, h2 = b2 * b2 - c2;
+                if (h2 > 0 && -b2 - std::sqrt(h2) > 0) best = -b2 - std::sqrt(h2);
+            }
+        }
+        if (best < inf) {
+            v3 q = o + best * d - pa;
+            float f = std::clamp(dot(q, ba) / baba, 0.0f, 1.0f);
+            nrm = normalize(q - f * ba);
+        }
+        // The head: a cone from its apex at the tip along ax, cos^2 of its half angle c2.
+        const float c2 = head * head / (head * head + head_r * head_r);
+        v3 co = o - tip;
+        float dv = dot(d, ax), cv = dot(co, ax);
+        float ka = dv * dv - c2, kb = 2.0f * (dv * cv - dot(d, co) * c2), kc = cv * cv - dot(co, co) * c2;
+        float kd = kb * kb - 4.0f * ka * kc;
+        if (kd >= 0 && std::fabs(ka) > 1e-12f) {
+            float r = std::sqrt(kd);
+            for (float t : {(-kb - r) / (2.0f * ka), (-kb + r) / (2.0f * ka)}) {
+                float along = cv + t * dv;
+                if (t > 0 && t < best && along >= 0 && along <= head) {
+                    best = t;
+                    v3 cp = co + t * d, radial = cp - along * ax;
+                    v3 g = normalize(cp);
+                    nrm = normalize(radial - dot(radial, g) * g);
+                }
+            }
+        }
+        if (std::fabs(dv) > 1e-12f) { // the head's base
+            float t = (head - cv) / dv;
+            v3 q = co + t * d - head * ax;
+            if (t > 0 && t < best && dot(q, q) <= head_r * head_r) best = t, nrm = ax;
+        }
+        return best;
+    }
+
     // Twin of scene_view.glsl:trace(); change both.
     v3 trace(v3 o, v3 d) const {
+        if (v.light_arrow) {
+            v3 an;
+            if (arrow(o, d, an) < inf) // sun-coloured, shaded by how squarely it faces the eye
+                return (0.45f + 0.55f * std::fabs(dot(an, d))) * v3{1.0f, 0.78f, 0.25f};
+        }
         float t0 = 0;
         if (!v.cutaway) {
             if (d.z > -1e-7f) return sky(d);
@@ -398,6 +461,8 @@ view_setup make_view_setup(const scene& s, const camera_desc& c, const field& h,
     v.extinction = s.effects.absorption ? s.extinction : 0.0;
     const double e = radians(s.light.elevation), az = radians(s.light.azimuth);
     v.sun = {std::cos(e) * std::cos(az), std::cos(e) * std::sin(az), std::sin(e)};
+    v.light_arrow = c.light_arrow;
+    v.arrow_tip = {0.5 * s.width, 0.5 * s.width, v.rim_height + 0.12 * s.width};
     return v;
 }
 

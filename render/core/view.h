@@ -59,6 +59,8 @@ struct view_setup {
     bool fresnel = true;
     double extinction = 0;  // 1/m along the eye's path under water (0: absorption off)
     std::array<double, 3> sun{}; // toward the light, -Li
+    bool light_arrow = false;    // the seed's Fig. 2: the light's direction as an arrow
+    std::array<double, 3> arrow_tip{}; // its tip, above the pool's centre; it runs from there toward the light
     int max_steps = 96;     // the surface march's step cap
 };
 

@@ -79,12 +79,15 @@ TEST_CASE("a camera is validated field by field, with defaults") {
     CHECK(reason({{"camera", {{"fov", 170}}}}) == "camera.fov | must be in [5, 120], got 170");
     CHECK(reason({{"camera", {{"distance", "far"}}}}) == "camera.distance | must be a number, got string");
     CHECK(reason({{"camera", {{"cutaway", 1}}}}) == "camera.cutaway | must be a boolean, got number");
+    CHECK(reason({{"camera", {{"light_arrow", "yes"}}}}) == "camera.light_arrow | must be a boolean, got string");
     CHECK(reason({{"camera", {{"zoom", 2}}}}) == "camera.zoom | unknown key");
     CHECK(reason({{"camera", 3}}) == "camera | must be an object, got number");
     scene c = parse_scene({{"camera", {{"yaw", 30}, {"cutaway", true}}}});
     scene back = parse_scene(to_json(c));
     CHECK(back.camera.yaw == 30);
     CHECK(back.camera.cutaway);
+    CHECK_FALSE(s.camera.light_arrow);
+    CHECK(parse_scene(to_json(parse_scene({{"camera", {{"light_arrow", true}}}}))).camera.light_arrow);
     CHECK(parse_camera({{"fov", 60}}, c.camera).yaw == 30);
 }
 
@@ -259,4 +262,50 @@ TEST_CASE("oblique cameras see no isolated pixels on flat water, and none off th
     check_no_specks("cpu", [](const scene& s) { return render_cpu(s); }, [](const frame& f, const scene& s, const camera_desc& c, view_size z) {
         return render_scene_view_cpu(f, s, c, z, {});
     });
+}
+
+// The seed's Fig. 2 draws the light's direction as an arrow above the pool.
+TEST_CASE("the light's arrow is drawn above the pool's centre, along the light, only when asked") {
+    scene s;
+    s.grid = 64;
+    s.light.elevation = 50, s.light.azimuth = 200;
+    s.camera.yaw = -60, s.camera.pitch = 25;
+    viewed plain = view_of(s, {320, 240});
+    s.camera.light_arrow = true;
+    viewed with = view_of(s, {320, 240});
+    const view_setup& v = with.v;
+    // Where a world point is seen, in pixels.
+    auto pixel_of = [&](std::array<double, 3> p) {
+        double q[3] = {p[0] - v.eye[0], p[1] - v.eye[1], p[2] - v.eye[2]};
+        auto dot = [&](const std::array<double, 3>& a) { return q[0] * a[0] + q[1] * a[1] + q[2] * a[2]; };
+        double z = dot(v.forward);
+        double u = (dot(v.right) / (z * v.tan_half_fov * v.aspect) + 1) / 2, w = (1 - dot(v.up) / (z * v.tan_half_fov)) / 2;
+        return std::pair{static_cast<int>(u * v.width), static_cast<int>(w * v.height)};
+    };
+    int differ = 0;
+    for (std::size_t k = 0; k < plain.rgb.size(); k += 3)
+        differ += std::fabs(plain.rgb[k] - with.rgb[k]) + std::fabs(plain.rgb[k + 2] - with.rgb[k + 2]) > 3.0 / 255;
+    const double frac = static_cast<double>(differ) / (v.width * v.height);
+    INFO("the arrow covers " << 100 * frac << "% of the image");
+    CHECK(frac > 0.002);
+    CHECK(frac < 0.1);
+    // Its shaft's middle, 0.27 W from the tip toward the light: sun-coloured (red > green > blue).
+    for (double along : {0.2, 0.3, 0.4}) {
+        std::array<double, 3> p;
+        for (int a = 0; a < 3; ++a) p[a] = v.arrow_tip[a] + along * s.width * v.sun[a];
+        auto [i, j] = pixel_of(p);
+        INFO("along " << along << ": pixel " << i << ", " << j);
+        REQUIRE(i >= 0);
+        REQUIRE(j >= 0);
+        REQUIRE(i < v.width);
+        REQUIRE(j < v.height);
+        const float* c = &with.rgb[(static_cast<std::size_t>(j) * v.width + i) * 3];
+        CHECK(c[0] > c[1]);
+        CHECK(c[1] > c[2] + 0.2f);
+        const float* o = &plain.rgb[(static_cast<std::size_t>(j) * v.width + i) * 3];
+        CHECK(std::fabs(c[2] - o[2]) > 0.2f); // the sky or the deck was there before
+    }
+    // The tip above the pool's centre, above the deck.
+    CHECK(v.arrow_tip[0] == Approx(0.5 * s.width));
+    CHECK(v.arrow_tip[2] > v.rim_height);
 }

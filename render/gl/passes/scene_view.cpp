@@ -53,6 +53,8 @@ void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, cons
         p.set("fresnel", v.fresnel ? 1 : 0);
         p.set("extinction", static_cast<float>(v.extinction));
         p.set("max_steps", v.max_steps);
+        p.set("light_arrow", v.light_arrow ? 1 : 0);
+        set3(p, "arrow_tip", v.arrow_tip);
         h.bind_sampler(0);
         floor.bind_sampler(1);
         if (src) src->bind(GL_SHADER_STORAGE_BUFFER, 3);

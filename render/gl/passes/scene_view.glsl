@@ -25,6 +25,8 @@ uniform float n1, n2;
 uniform int fresnel;
 uniform float extinction;
 uniform int max_steps;
+uniform int light_arrow;
+uniform vec3 arrow_tip;
 
 const float INF = 1e30;
 const float SLAB_PAD = 1e-4; // view.cpp's slab_pad
@@ -205,8 +207,63 @@ float fdist(vec3 o, vec3 d, float t) {
     return p.z - height(p.x, p.y);
 }
 
+// Twin of view.cpp's tracer::arrow(): the light's arrow (a cone and a capsule).
+float arrow(vec3 o, vec3 d, out vec3 nrm) {
+    float len = 0.45 * W, head = 0.09 * W, head_r = 0.035 * W, shaft_r = 0.012 * W;
+    vec3 ax = sun;
+    float best = INF;
+    nrm = ax;
+    vec3 pa = arrow_tip + head * ax, pb = arrow_tip + len * ax, ba = pb - pa, oa = o - pa;
+    float baba = dot(ba, ba), bard = dot(ba, d), baoa = dot(ba, oa), rdoa = dot(d, oa), oaoa = dot(oa, oa);
+    float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
+    float disc = qb * qb - qa * qc;
+    if (disc >= 0.0 && qa > 1e-12) {
+        float t = (-qb - sqrt(disc)) / qa, y = baoa + t * bard;
+        if (y > 0.0 && y < baba) {
+            if (t > 0.0) best = t;
+        } else {
+            vec3 oc = y <= 0.0 ? oa : o - pb;
+            float b2 = dot(d, oc), c2 = dot(oc, oc) - shaft_r * shaft_r, h2 = b2 * b2 - c2;
+            if (h2 > 0.0 && -b2 - sqrt(h2) > 0.0) best = -b2 - sqrt(h2);
+        }
+    }
+    if (best < INF) {
+        vec3 q = o + best * d - pa;
+        float f = clamp(dot(q, ba) / baba, 0.0, 1.0);
+        nrm = normalize(q - f * ba);
+    }
+    float c2 = head * head / (head * head + head_r * head_r);
+    vec3 co = o - arrow_tip;
+    float dv = dot(d, ax), cv = dot(co, ax);
+    float ka = dv * dv - c2, kb = 2.0 * (dv * cv - dot(d, co) * c2), kc = cv * cv - dot(co, co) * c2;
+    float kd = kb * kb - 4.0 * ka * kc;
+    if (kd >= 0.0 && abs(ka) > 1e-12) {
+        float r = sqrt(kd);
+        for (int i = 0; i < 2; ++i) {
+            float t = (-kb + (i == 0 ? -r : r)) / (2.0 * ka);
+            float along = cv + t * dv;
+            if (t > 0.0 && t < best && along >= 0.0 && along <= head) {
+                best = t;
+                vec3 cp = co + t * d, radial = cp - along * ax;
+                vec3 g = normalize(cp);
+                nrm = normalize(radial - dot(radial, g) * g);
+            }
+        }
+    }
+    if (abs(dv) > 1e-12) {
+        float t = (head - cv) / dv;
+        vec3 q = co + t * d - head * ax;
+        if (t > 0.0 && t < best && dot(q, q) <= head_r * head_r) { best = t; nrm = ax; }
+    }
+    return best;
+}
+
 // Twin of view.cpp's tracer::trace(); change both.
 vec3 trace(vec3 o, vec3 d) {
+    if (light_arrow != 0) {
+        vec3 an;
+        if (arrow(o, d, an) < INF) return (0.45 + 0.55 * abs(dot(an, d))) * vec3(1.0, 0.78, 0.25);
+    }
     float t0 = 0.0;
     if (cutaway == 0) {
         if (d.z > -1e-7) return sky(d);

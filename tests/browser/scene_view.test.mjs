@@ -1,11 +1,24 @@
-// scene_view.test.mjs: the 3D view (issue 9) in a real browser against the
-// real server: the toggle switches the stream to server-rendered scene
-// frames, a drag orbits the camera and the wheel zooms (the frames that come
-// back carry that camera and show something else), no pebble is dropped by
-// an orbit; REST renders the same view with a camera, and refuses png16.
+// scene_view.test.mjs: the 3D view (issues 9 and 17) in a real browser
+// against the real server: the toggle switches the stream to server-rendered
+// scene frames, a drag that starts off the water orbits the camera and the
+// wheel zooms (the frames that come back carry that camera and show
+// something else), no pebble is dropped by an orbit; a press on the water
+// drops a pebble that the next frames show under the pointer, from several
+// cameras (the page's camera is the server's); the light's arrow toggles;
+// REST renders the same view with a camera, and refuses png16.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { PondServer, freePort, launchBrowser, waitFor, goto, fetchWithin, canvasLuma, TEST_TIMEOUT } from './harness.mjs';
+import {
+  PondServer,
+  freePort,
+  launchBrowser,
+  waitFor,
+  goto,
+  fetchWithin,
+  canvasLuma,
+  diffCentroid,
+  TEST_TIMEOUT,
+} from './harness.mjs';
 
 let server;
 let browser;
@@ -41,11 +54,12 @@ test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dr
   const yaw0 = await page.evaluate(() => window.pond.frames.lastMeta.camera.yaw);
   const impulses0 = await page.evaluate(() => window.pond.pointer.sentCount);
 
-  // Drag across the canvas: the camera turns.
+  // Drag across the canvas from off the water (the sky above the pool): the camera turns.
   const box = await page.locator('#view').boundingBox();
-  await page.mouse.move(box.x + 0.3 * box.width, box.y + 0.5 * box.height);
+  assert.equal(await page.evaluate(([x, y]) => window.pond.orbit.pick({ clientX: x, clientY: y }), [box.x + 0.3 * box.width, box.y + 0.05 * box.height]), null);
+  await page.mouse.move(box.x + 0.3 * box.width, box.y + 0.05 * box.height);
   await page.mouse.down();
-  for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + (0.3 + 0.03 * i) * box.width, box.y + (0.5 - 0.01 * i) * box.height);
+  for (let i = 1; i <= 10; i++) await page.mouse.move(box.x + (0.3 + 0.03 * i) * box.width, box.y + (0.05 + 0.01 * i) * box.height);
   await page.mouse.up();
   const cam = await page.evaluate(() => window.pond.orbit.camera);
   assert.ok(Math.abs(cam.yaw - yaw0) > 10, `yaw ${yaw0} -> ${cam.yaw}`);
@@ -74,6 +88,123 @@ test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dr
   await waitFor(page, () => window.pond.frames.lastMeta?.view === 'caustics', null, { what: 'the floor again' });
   const errors = await page.evaluate(() => window.pond.state.errors);
   assert.deepEqual(errors, []);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+// Issue 17: a press on the water drops a pebble where the camera's ray
+// through the pointer meets the water. The page picks with its own copy of
+// the server's camera (web/js/orbit.js); the frames that follow are the
+// server's rendering, so the ripple they show must sit under the pointer:
+// its centroid (of the change against the calm frame before, on the water
+// plane through the page's camera), within 2 % of the pond's width of
+// the point aimed at. A shallow pond with no light pattern: the change is the
+// surface, not caustics shifted by refraction; no refined frame of the
+// still pond (issue 16), whose floor differs from the live frames'.
+test('a press on the water drops a pebble under the pointer, from several cameras', { timeout: 4 * TEST_TIMEOUT }, async () => {
+  const page = await browser.context.newPage();
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  await goto(page, `${server.origin}/?pond=${encodeURIComponent(`sv-pick-${uniq}`)}`);
+  await waitFor(page, () => window.pond?.state.connection === 'live' && window.pond.frames.drawn > 0, null, {
+    what: 'the page to go live',
+  });
+  await page.evaluate(() =>
+    window.pond.send({ type: 'scene', scene: { impulses: [], depth: 0.01, grid: 128, light: { pattern: 'none' }, waves: { amplitude: 0.012 }, refine: 'none' } }),
+  );
+  await waitFor(page, () => window.pond.state.scene?.depth === 0.01, null, { what: 'the shallow pond' });
+  await page.click('#view-3d');
+  await waitFor(page, () => window.pond.frames.lastMeta?.view === 'scene', null, { what: 'a scene frame' });
+  const cameras = [
+    { yaw: -60, pitch: 35, distance: 1.8, fov: 45, cutaway: false, aim: [0.4, 0.6] },
+    { yaw: 30, pitch: 55, distance: 1.5, fov: 45, cutaway: false, aim: [0.65, 0.35] },
+    { yaw: 135, pitch: 25, distance: 2.2, fov: 40, cutaway: false, aim: [0.5, 0.5] },
+    { yaw: -100, pitch: 70, distance: 1.3, fov: 60, cutaway: true, aim: [0.3, 0.3] },
+  ];
+  const report = [];
+  for (const { aim, ...cam } of cameras) {
+    await page.evaluate(() => window.pond.send({ type: 'scene', scene: { impulses: [] } }));
+    await page.evaluate((c) => window.pond.orbit.setCamera(c), cam);
+    // A calm frame from this camera (a still pond sends no more): the baseline.
+    await waitFor(
+      page,
+      (c) => {
+        const m = window.pond.frames.lastMeta;
+        return m.camera && Math.abs(m.camera.yaw - c.yaw) < 1e-9 && m.camera.pitch === c.pitch && m.impulses.length === 0;
+      },
+      cam,
+      { what: `a calm frame from yaw ${cam.yaw}` },
+    );
+    const calm = await canvasLuma(page, 128);
+    if (process.env.I17_DEBUG) await page.locator('#view').screenshot({ path: `/tmp/i17/calm_${cam.yaw}.png` });
+    const at = await page.evaluate(([x, y]) => window.pond.orbit.toClient(x, y), aim);
+    assert.ok(at, `the aim ${aim} is in front of the camera`);
+    const sent0 = await page.evaluate(() => window.pond.pointer.sentCount);
+    await page.mouse.click(at.x, at.y);
+    assert.equal(await page.evaluate(() => window.pond.pointer.sentCount), sent0 + 1, 'a press on the water sends one pebble');
+    assert.equal(await page.evaluate(() => window.pond.orbit.camera.yaw), cam.yaw, 'a press on the water orbits nothing');
+    const sent = await page.evaluate(() => window.pond.pointer.last);
+    assert.ok(Math.hypot(sent.x - aim[0], sent.y - aim[1]) < 0.005, `sent (${sent.x}, ${sent.y}) for ${aim}`);
+    // The frames with the pebble: its ripple against the calm frame.
+    const f1 = await waitFor(page, () => window.pond.frames.lastMeta.impulses.length > 0 && window.pond.frames.lastMeta.frame, null, {
+      what: 'the first frame with the pebble',
+    });
+    // A quarter of a second on: a ring about 0.15 W wide, short of every wall.
+    await new Promise((r) => setTimeout(r, 250));
+    const f2 = await page.evaluate(() => window.pond.frames.lastMeta.frame);
+    await waitFor(page, (f) => window.pond.frames.lastMeta.frame > f, f2, { what: 'a frame a quarter of a second on' });
+    const rippled = await canvasLuma(page, 128);
+    if (process.env.I17_DEBUG) await page.locator('#view').screenshot({ path: `/tmp/i17/rip_${cam.yaw}.png` });
+    const c = diffCentroid(rippled, calm);
+    assert.ok(c.mean > 0.01, `the pebble changed the image (mean ${c.mean.toFixed(3)} levels)`);
+    // The change's centroid on the water plane (each cell of the image taken
+    // there by the page's camera: a ring is symmetric about its centre there,
+    // not in the image, where its near half looks bigger).
+    const seen = await page.evaluate(
+      async ([a, b, n]) => {
+        const m = await import('/js/orbit.js');
+        const cam = window.pond.orbit.geometry();
+        let sx = 0, sy = 0, s = 0;
+        for (let j = 0; j < n; j++)
+          for (let i = 0; i < n; i++) {
+            const d = Math.abs(a[j * n + i] - b[j * n + i]);
+            if (d < 0.5) continue;
+            const p = m.pickWater(cam, (i + 0.5) / n, (j + 0.5) / n);
+            const pu = m.pickWater(cam, (i + 1) / n, (j + 0.5) / n), pv = m.pickWater(cam, (i + 0.5) / n, (j + 1) / n);
+            if (!p || !pu || !pv) continue;
+            // Weighed by the water the cell covers (a near cell covers less).
+            const area = 2 * Math.abs((pu.x - p.x) * (pv.y - p.y) - (pu.y - p.y) * (pv.x - p.x));
+            sx += d * area * p.x, sy += d * area * p.y, s += d * area;
+          }
+        return s > 0 ? { x: sx / s, y: sy / s } : null;
+      },
+      [rippled.v, calm.v, rippled.n],
+    );
+    assert.ok(seen, 'the ripple is on the water');
+    const off = Math.hypot(seen.x - aim[0], seen.y - aim[1]);
+    report.push(`yaw ${cam.yaw} pitch ${cam.pitch}${cam.cutaway ? ' cut away' : ''}: ${(100 * off).toFixed(2)}% of W`);
+    assert.ok(off < 0.02, `camera ${JSON.stringify(cam)}: the ripple is ${(100 * off).toFixed(2)}% of the pond's width from the pointer (${seen.x.toFixed(3)}, ${seen.y.toFixed(3)} for ${aim})`);
+  }
+  console.log(`pebble under the pointer: ${report.join('; ')}`);
+
+  // The secondary button orbits, even on the water, and drops nothing.
+  const sent1 = await page.evaluate(() => window.pond.pointer.sentCount);
+  const yaw1 = await page.evaluate(() => window.pond.orbit.camera.yaw);
+  const mid = await page.evaluate(() => window.pond.orbit.toClient(0.5, 0.5));
+  await page.mouse.move(mid.x, mid.y);
+  await page.mouse.down({ button: 'right' });
+  for (let i = 1; i <= 8; i++) await page.mouse.move(mid.x + 6 * i, mid.y);
+  await page.mouse.up({ button: 'right' });
+  assert.ok(Math.abs((await page.evaluate(() => window.pond.orbit.camera.yaw)) - yaw1) > 5, 'a right drag turns the camera');
+  assert.equal(await page.evaluate(() => window.pond.pointer.sentCount), sent1, 'a right drag drops no pebble');
+
+  // The light's arrow: off by default, on with its toggle, in the frames' camera.
+  assert.equal(await page.evaluate(() => window.pond.frames.lastMeta.camera.light_arrow), false);
+  assert.equal(await page.isHidden('#light-arrow-label'), false);
+  await page.check('#light-arrow');
+  await waitFor(page, () => window.pond.frames.lastMeta.camera.light_arrow === true, null, { what: 'a frame with the arrow' });
+  assert.match(await page.textContent('#hint'), /water to drop a pebble/);
+  assert.deepEqual(await page.evaluate(() => window.pond.state.errors), []);
   assert.deepEqual(problems, []);
   await page.close();
 });

@@ -7,7 +7,7 @@ import { FrameView } from './frames.js';
 import { PointerInput, LatencyMeter } from './pointer.js';
 import { Controls } from './controls.js';
 import { FpsMeter, PassChart, describePlan } from './stats.js';
-import { fmt } from './protocol.js';
+import { fmt, toPond } from './protocol.js';
 import { OrbitInput, DEFAULT_CAMERA } from './orbit.js';
 
 const $ = (id) => document.getElementById(id);
@@ -89,19 +89,24 @@ function sendImpulse(x, y, strength) {
   return conn.send(msg);
 }
 
-// In the 3D view a drag orbits the camera instead of dropping pebbles.
+// In the 3D view a press on the water drops a pebble under the pointer
+// (orbit.pick: the server's camera); one off the water, with the secondary
+// button or with two fingers orbits the camera.
 const pointer = new PointerInput($('view'), {
-  send: ({ x, y }) => state.view !== 'scene' && sendImpulse(x, y),
+  send: ({ x, y }) => sendImpulse(x, y),
+  locate: (e) =>
+    state.view === 'scene' ? orbit.pick(e) : toPond(e.clientX, e.clientY, $('view').getBoundingClientRect()),
   trailHz: 20,
   marker: $('marker'),
 });
 const orbit = new OrbitInput($('view'), {
   send: (camera) => conn.send({ type: 'view', view: 'scene', camera }),
+  scene: () => state.scene,
 });
 
 const HINTS = {
   floor: 'Click or tap to drop a pebble · drag for a trail · everyone in this pond sees the same water.',
-  scene: 'Drag to orbit · wheel to zoom · the 3D view is yours alone; the water is everyone\'s.',
+  scene: 'Click or tap the water to drop a pebble · drag off the water, with the right button or two fingers to orbit · wheel to zoom · the camera is yours alone; the water is everyone\'s.',
 };
 // The one place the view changes: the select, the 3D toggle, the hello.
 function setView(v, { send = true } = {}) {
@@ -111,6 +116,7 @@ function setView(v, { send = true } = {}) {
     orbit.enabled = scene;
     $('view-3d').setAttribute('aria-pressed', String(scene));
     $('cutaway-label').hidden = !scene;
+    $('light-arrow-label').hidden = !scene;
     $('hint').textContent = scene ? HINTS.scene : HINTS.floor;
     controls.setView({ view: v.view });
   }
@@ -123,6 +129,7 @@ function setView(v, { send = true } = {}) {
 setView({ view: initialView }, { send: false });
 $('view-3d').addEventListener('click', () => setView({ view: state.view === 'scene' ? 'caustics' : 'scene' }));
 $('cutaway').addEventListener('change', (e) => setView({ camera: { cutaway: e.target.checked } }));
+$('light-arrow').addEventListener('change', (e) => setView({ camera: { light_arrow: e.target.checked } }));
 
 // --- connection state ------------------------------------------------------
 let countdown = null;

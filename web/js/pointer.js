@@ -1,19 +1,25 @@
 // pointer.js: clicks, taps and drags on the canvas become impulses. A press
 // sends one impulse where it lands; a drag sends a trail, at most `trailHz`
 // impulses a second (the server allows 100/s per connection; we stay at 20).
+// `locate` maps a pointer event to pond units: the canvas rectangle on the
+// floor view; in the 3D view the water under the pointer (orbit.js's
+// pickWater), null off the water, where a press drops nothing (it orbits).
+// A second finger ends the trail (two fingers orbit).
 // The keyboard works too: with the canvas focused, arrow keys move a cross
 // hair and Enter or Space drops a pebble under it.
 
 import { toPond } from './protocol.js';
 
 export class PointerInput {
-  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker }) {
+  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker, locate }) {
     this.surface = surface; // the element the person touches (the canvas)
     this.send = send; // ({x, y, strength}) -> bool
     this.minIntervalMs = 1000 / trailHz;
     this.minStep = minStep; // pond units a drag must move before the next impulse
     this.marker = marker; // optional element showing the keyboard cross hair
     this.down = null; // pointerId while pressed
+    this.pressed = new Set(); // every pointer down on the surface
+    this.locate = locate || ((e) => toPond(e.clientX, e.clientY, this.surface.getBoundingClientRect()));
     this.last = null; // {x, y, t} of the last impulse sent
     this.cursor = { x: 0.5, y: 0.5 };
     this.sentCount = 0;
@@ -34,14 +40,21 @@ export class PointerInput {
   }
 
   onDown(e) {
+    this.pressed.add(e.pointerId);
+    if (this.pressed.size > 1) {
+      this.down = null; // a second finger: no trail
+      return;
+    }
     if (e.button !== undefined && e.button !== 0) return;
+    const p = this.locate(e);
+    if (!p) return;
     e.preventDefault();
     this.surface.focus({ preventScroll: true });
     this.down = e.pointerId;
     try {
       this.surface.setPointerCapture(e.pointerId);
     } catch {}
-    this.fire(toPond(e.clientX, e.clientY, this.surface.getBoundingClientRect()));
+    this.fire(p);
   }
 
   onMove(e) {
@@ -49,12 +62,14 @@ export class PointerInput {
     const now = performance.now();
     // Coalesced events arrive in bursts; the rate limit keeps only what we may send.
     if (this.last && now - this.last.t < this.minIntervalMs) return;
-    const p = toPond(e.clientX, e.clientY, this.surface.getBoundingClientRect());
+    const p = this.locate(e);
+    if (!p) return;
     if (this.last && Math.hypot(p.x - this.last.x, p.y - this.last.y) < this.minStep) return;
     this.fire(p, now);
   }
 
   onUp(e) {
+    this.pressed.delete(e.pointerId);
     if (this.down === e.pointerId) this.down = null;
   }
 

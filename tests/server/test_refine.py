@@ -62,6 +62,19 @@ async def frames_until_quiet(v, quiet=2.0, limit=20.0):
     raise AssertionError(f"frames kept coming for {limit} s: the pond never became still")
 
 
+async def frames_until_refined(v, limit=60.0):
+    """Every frame up to and including the first refined one, then every
+    frame for 2 s more (there must be none): [(arrival, meta)]. A refinement
+    may take seconds (reference, or a sanitized build)."""
+    out, t0 = [], time.monotonic()
+    while not (out and out[-1][1]["refined"]):
+        left = t0 + limit - time.monotonic()
+        assert left > 0, f"no refined frame in {limit} s; the last frames: {[m for _, m in out[-2:]]}"
+        m = (await v.next_frame(timeout=left))[0]
+        out.append((time.monotonic(), m))
+    return out + await frames_until_quiet(v)
+
+
 async def one_refined_frame_when_still():
     s = server()
     try:
@@ -73,7 +86,10 @@ async def one_refined_frame_when_still():
         iid, _ = await click(a)
         got = {}
         for name, v in (("caustics", a), ("height", h), ("scene", c)):
-            got[name] = await frames_until_quiet(v)
+            # From the click's first frame (the scene change's own refinement,
+            # stopped by the click or not, came before it).
+            first = (await v.next_frame(pred=lambda m: iid in m["impulses"], timeout=30))[0]
+            got[name] = [(time.monotonic(), first)] + await frames_until_refined(v)
         fa = got["caustics"]
         live = [m for _, m in fa if not m["refined"]]
         refined = [m for _, m in fa if m["refined"]]
@@ -133,7 +149,7 @@ async def a_click_stops_a_refinement():
             assert time.monotonic() < deadline, "the refinement in flight was not stopped: " + "".join(s.log[-6:])
             await asyncio.sleep(0.05)
         # The water calms again: one refined frame, of the reference method.
-        rest = await frames_until_quiet(v)
+        rest = await frames_until_refined(v)
         refined = [m for _, m in rest if m["refined"]]
         assert len(refined) == 1 and refined[0]["method"] == "reference", refined
         assert rest[-1][1] is refined[0]

@@ -192,7 +192,7 @@ struct tracer {
     // horizon (the back of a wave seen at a grazing angle) is reflected again
     // by the mean water plane, not shown as the ground.
     bool at_water(v3 q, v3 d, v3 n, float travelled, v3& colour, float& r_len, float& facing, v3& t,
-                  v3& rd, bool trace_under = true) const {
+                  v3& rd) const {
         float c = -dot(d, n);
         if (c < 0) n = -1.0f * n, c = -c; // the back of a steep wave
         rd = d + (2.0f * c) * n;
@@ -200,12 +200,11 @@ struct tracer {
         float n1 = float(v.n1), n2 = float(v.n2), eta = n1 / n2;
         float k = 1.0f - eta * eta * (1.0f - c * c);
         if (k < 0) { // total internal reflection
-            if (trace_under) colour = sky(rd);
+            colour = sky(rd);
             return false;
         }
         float ct = std::sqrt(k);
         t = eta * d + (eta * c - ct) * n;
-        if (!trace_under) return true;
         float tr = 1.0f;
         if (v.fresnel) {
             float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
@@ -218,15 +217,14 @@ struct tracer {
     // The eye ray meets water at P, the interface's normal N (pointing out of
     // the water); surface: P is on the heightfield (else on a cut-away side).
     // The pixel's beam, beam_pixels pixels wide, has a footprint on the water
-    // ws long in the plane of incidence (along u); each point of it reflects
-    // and refracts with the surface's own normal there. Where the refracted
-    // beam's end is narrower than two cells and the reflected one turns by
-    // under 0.25 rad, the one ray; else the average of `taps` rays along the
-    // footprint (at most 8), so that what is narrower
-    // than a pixel there (the floor's dark edge at the foot of a wall, where
-    // the lobe's light leaves the pool, seen at a slant or through a wave; a
-    // wave's glints at a grazing angle) shades every pixel it crosses instead
-    // of one in a few: the last specks of issue 17.
+    // ws long in the plane of incidence (along u). Where the refracted beam's
+    // end (as flat water would spread it) is narrower than two cells, the one
+    // ray; else the average of `taps` rays along the footprint (at most 8),
+    // each reflected and refracted with the surface's own normal at its
+    // point, so that what is narrower than a pixel there (the floor's dark
+    // edge at the foot of a wall, where the lobe's light leaves the pool, seen
+    // at a slant or through a wave; a wave's glints at a grazing angle) shades
+    // every pixel it crosses instead of one in a few: specks of issue 17.
     // Twin of scene_view.glsl:enter_water(); change both.
     v3 enter_water(v3 p, v3 d, v3 nrm, float travelled, bool surface) const {
         v3 centre{0, 0, 0}, t{0, 0, 0}, rd;
@@ -240,16 +238,12 @@ struct tracer {
         if (ul < 1e-3f) return centre; // straight in: the beam is round and as wide as the pixel
         u = (1.0f / ul) * u;
         const float ws = travelled * px / std::max(c, 0.05f);
-        v3 t0 = t, t1 = t, r0 = rd, r1 = rd, unused;
+        v3 t0 = t, r0 = rd;
         float uf, ug; // (separate: underwater() reads its r after writing facing)
-        for (int e = 0; e < 2; ++e) {
-            v3 q = p + ((e == 0 ? -0.5f : 0.5f) * ws) * u;
-            at_water(q, normalize(q - eye), surface ? normal(q.x, q.y) : nrm, travelled, unused, uf, ug,
-                     e == 0 ? t0 : t1, e == 0 ? r0 : r1, false);
-        }
-        v3 dt = t1 - t0, dr = r1 - r0;
-        float length = (ws * std::fabs(dot(t, nrm)) + r_len * std::sqrt(dot(dt, dt))) / std::max(facing, 0.05f);
-        int taps = std::max(int(std::ceil(length / (2.0f * delta))), int(std::ceil(std::sqrt(dot(dr, dr)) / 0.25f)));
+        float ct = std::fabs(dot(t, nrm));
+        float spread = px * float(v.n1 / v.n2) * c / std::max(ct, 0.05f); // flat water's
+        float length = (ws * ct + r_len * spread) / std::max(facing, 0.05f);
+        int taps = int(std::ceil(length / (2.0f * delta)));
         taps = std::clamp(taps, 1, 8);
         if (taps == 1) return centre;
         v3 sum{0, 0, 0}, ck;

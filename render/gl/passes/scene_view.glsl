@@ -142,7 +142,7 @@ vec3 surface_normal(float x, float y) {
 
 // Twin of view.cpp's tracer::at_water().
 bool at_water(vec3 q, vec3 d, vec3 n, float travelled, out vec3 colour, out float r_len, out float facing,
-              out vec3 t, out vec3 rd, bool trace_under) {
+              out vec3 t, out vec3 rd) {
     colour = vec3(0.0); r_len = 0.0; facing = 1.0; t = vec3(0.0);
     float c = -dot(d, n);
     if (c < 0.0) { n = -n; c = -c; }
@@ -151,12 +151,11 @@ bool at_water(vec3 q, vec3 d, vec3 n, float travelled, out vec3 colour, out floa
     float eta = n1 / n2;
     float k = 1.0 - eta * eta * (1.0 - c * c);
     if (k < 0.0) {
-        if (trace_under) colour = sky(rd);
+        colour = sky(rd);
         return false;
     }
     float ct = sqrt(k);
     t = eta * d + (eta * c - ct) * n;
-    if (!trace_under) return true;
     float tr = 1.0;
     if (fresnel != 0) {
         float rs = (n1 * c - n2 * ct) / (n1 * c + n2 * ct);
@@ -171,7 +170,7 @@ bool at_water(vec3 q, vec3 d, vec3 n, float travelled, out vec3 colour, out floa
 vec3 enter_water(vec3 p, vec3 d, vec3 nrm, float travelled, bool surface) {
     vec3 centre, t, rd;
     float r_len, facing;
-    if (!at_water(p, d, nrm, travelled, centre, r_len, facing, t, rd, true)) return centre;
+    if (!at_water(p, d, nrm, travelled, centre, r_len, facing, t, rd)) return centre;
     float c = -dot(d, nrm);
     if (c < 0.0) { nrm = -nrm; c = -c; }
     float bw = BEAM_PIXELS * pix;
@@ -180,23 +179,18 @@ vec3 enter_water(vec3 p, vec3 d, vec3 nrm, float travelled, bool surface) {
     if (ul < 1e-3) return centre;
     u = (1.0 / ul) * u;
     float ws = travelled * bw / max(c, 0.05);
-    vec3 t0 = t, t1 = t, r0 = rd, r1 = rd, unused, tq, rq;
+    vec3 tq, rq;
     float uf, ug;
-    for (int e = 0; e < 2; ++e) {
-        vec3 q = p + ((e == 0 ? -0.5 : 0.5) * ws) * u;
-        bool ok = at_water(q, normalize(q - eye), surface ? surface_normal(q.x, q.y) : nrm, travelled, unused, uf, ug,
-                           tq, rq, false);
-        if (e == 0) { r0 = rq; if (ok) t0 = tq; } else { r1 = rq; if (ok) t1 = tq; }
-    }
-    vec3 dt = t1 - t0, dr = r1 - r0;
-    float len = (ws * abs(dot(t, nrm)) + r_len * sqrt(dot(dt, dt))) / max(facing, 0.05);
-    int taps = max(int(ceil(len / (2.0 * delta))), int(ceil(sqrt(dot(dr, dr)) / 0.25)));
+    float ct = abs(dot(t, nrm));
+    float spread = bw * (n1 / n2) * c / max(ct, 0.05);
+    float len = (ws * ct + r_len * spread) / max(facing, 0.05);
+    int taps = int(ceil(len / (2.0 * delta)));
     taps = clamp(taps, 1, 8);
     if (taps == 1) return centre;
     vec3 sum = vec3(0.0), ck;
     for (int k = 0; k < taps; ++k) {
         vec3 q = p + (((float(k) + 0.5) / float(taps) - 0.5) * ws) * u;
-        at_water(q, normalize(q - eye), surface ? surface_normal(q.x, q.y) : nrm, travelled, ck, uf, ug, tq, rq, true);
+        at_water(q, normalize(q - eye), surface ? surface_normal(q.x, q.y) : nrm, travelled, ck, uf, ug, tq, rq);
         sum += ck;
     }
     return (1.0 / float(taps)) * sum;

@@ -60,7 +60,7 @@ struct gl_backend::impl final : frame_passes {
     // (0: none), and the view's own uploads and output.
     std::uint64_t serial = 0, resident = 0;
     gl::texture view_h, view_floor;
-    gl::buffer view_e, view_first, view_out;
+    gl::buffer view_e, view_first, view_list, view_out;
 
     // This call's output: E as floats, or (rgb set) RGB8 tone-mapped with d.
     const display_desc* d = nullptr;
@@ -351,7 +351,7 @@ rgb8_image gl_backend::render_scene_view(const frame& f, const scene& s, const c
     const view_setup v = make_view_setup(s, c, f.h.empty() ? h_host : f.h, size);
     gl::tonemap_params p = tonemap_params_for(d, f.e_flat, f.e);
     gl::run_tonemap(m.res, n, p, *e);
-    gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_floor, m.view_first, m.view_out);
+    gl::run_scene_view(m.res, v, *h, m.res.rgb, m.view_floor, m.view_first, m.view_list, m.view_out);
     std::vector<std::uint32_t> rgba(static_cast<std::size_t>(v.width) * v.height);
     m.view_out.read(rgba.data(), rgba.size() * sizeof(std::uint32_t));
     gl::check_gl("the scene view");

@@ -4,6 +4,7 @@
 #include "scene_view.h"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace pond::gl {
 
@@ -14,7 +15,7 @@ void set3(const program& p, const char* u, const std::array<double, 3>& v) {
 } // namespace
 
 void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, const buffer& floor_rgb,
-                    texture& floor, buffer& first, buffer& out) {
+                    texture& floor, buffer& first, buffer& list, buffer& out) {
     // The tone map's packed RGB8 is an RGB image already: unpack it into a texture.
     glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT);
     floor.ensure(h.n(), GL_RGBA8);
@@ -28,7 +29,7 @@ void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, cons
     out.ensure(static_cast<std::size_t>(v.width) * v.height * 4);
     // The first pass (one ray a pixel) into `first`, then RESOLVE into `out`:
     // the same uniforms, the pixels that stand out traced again.
-    auto run = [&](const program& p, const buffer* src, buffer& dst) {
+    auto run = [&](const program& p, const buffer* src, buffer& dst, int nx, int ny) {
         p.use();
         glUniform2i(p.loc("size"), v.width, v.height);
         p.set("n", v.n);
@@ -59,11 +60,27 @@ void run_scene_view(gl_resources& r, const view_setup& v, const texture& h, cons
         floor.bind_sampler(1);
         if (src) src->bind(GL_SHADER_STORAGE_BUFFER, 3);
         dst.bind(GL_SHADER_STORAGE_BUFFER, 2);
-        p.dispatch(v.width, v.height);
+        p.dispatch(nx, ny);
     };
-    run(r.programs.get("scene_view"), nullptr, first);
+    run(r.programs.get("scene_view"), nullptr, first, v.width, v.height);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    run(r.programs.get("scene_view", {"RESOLVE"}), &first, out);
+    // CLASSIFY copies `first` into `out` and lists the pixels that stand out;
+    // RESOLVE traces those again (scene_view.glsl).
+    const std::uint32_t zero = 0;
+    list.ensure((static_cast<std::size_t>(v.width) * v.height + 1) * 4);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, list.id());
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 4, &zero);
+    list.bind(GL_SHADER_STORAGE_BUFFER, 4);
+    run(r.programs.get("scene_view", {"CLASSIFY"}), &first, out, v.width, v.height);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::uint32_t count = 0;
+    list.read(&count, 4);
+    if (count > 0) {
+        const program& resolve = r.programs.get("scene_view", {"RESOLVE"});
+        resolve.use();
+        resolve.set("count", static_cast<int>(count));
+        run(resolve, &first, out, 64, static_cast<int>((count + 63) / 64));
+    }
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
 }
 

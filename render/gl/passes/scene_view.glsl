@@ -353,7 +353,7 @@ vec3 eye_ray(float qx, float qy) {
     return normalize(fwd + x * right_v + y * up_v);
 }
 
-#ifndef RESOLVE
+#if !defined(CLASSIFY) && !defined(RESOLVE)
 void main() {
     ivec2 ij = ivec2(gl_GlobalInvocationID.xy);
     if (ij.x >= size.x || ij.y >= size.y) return;
@@ -361,39 +361,49 @@ void main() {
     px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(c, 1.0));
 }
 #else
-// The second pass (view.cpp's trace_view() and stands_out()): a pixel more
-// than RESOLVE_LEVELS outside the range of its eight neighbours in the first
-// pass's image (first_px) is traced again on a rotated grid, the five averaged.
+// The second pass (view.cpp's trace_view() and stands_out()), in two
+// dispatches so that only the pixels it traces again run the tracer (one
+// dispatch over the image ran it for every SIMD group holding one, at twice
+// the cost of the first pass on llvmpipe). CLASSIFY copies the first pass's
+// image (first_px) and lists each pixel more than RESOLVE_LEVELS outside the
+// range of its eight neighbours; RESOLVE traces each listed pixel again on a
+// rotated grid and writes the five averaged.
 layout(std430, binding = 3) readonly buffer first_buf { uint first_px[]; };
+layout(std430, binding = 4) buffer list_buf { uint listed; uint list[]; };
 const float RESOLVE_LEVELS = 8.0;
 const vec2 RESOLVE_OFFSETS[4] = vec2[4](vec2(0.1875, -0.5625), vec2(0.5625, 0.1875), vec2(-0.1875, 0.5625), vec2(-0.5625, -0.1875));
 
 vec3 levels_at(ivec2 p) { return floor(unpackUnorm4x8(first_px[p.y * size.x + p.x]).rgb * 255.0 + 0.5); }
 
+#ifdef CLASSIFY
 void main() {
     ivec2 ij = ivec2(gl_GlobalInvocationID.xy);
     if (ij.x >= size.x || ij.y >= size.y) return;
-    uint self = first_px[ij.y * size.x + ij.x];
-    bool out_of_range = false;
-    if (ij.x > 0 && ij.y > 0 && ij.x < size.x - 1 && ij.y < size.y - 1) {
-        vec3 lo = vec3(255.0), hi = vec3(0.0);
-        for (int dj = -1; dj <= 1; ++dj)
-            for (int di = -1; di <= 1; ++di)
-                if (di != 0 || dj != 0) {
-                    vec3 x = levels_at(ij + ivec2(di, dj));
-                    lo = min(lo, x);
-                    hi = max(hi, x);
-                }
-        vec3 p = levels_at(ij);
-        out_of_range = any(greaterThan(p, hi + RESOLVE_LEVELS)) || any(lessThan(p, lo - RESOLVE_LEVELS));
-    }
-    if (!out_of_range) {
-        px[ij.y * size.x + ij.x] = self;
-        return;
-    }
-    vec3 sum = unpackUnorm4x8(self).rgb;
-    for (int k = 0; k < 4; ++k)
-        sum += clamp01(trace(eye, eye_ray(float(ij.x) + 0.5 + RESOLVE_OFFSETS[k].x, float(ij.y) + 0.5 + RESOLVE_OFFSETS[k].y)));
-    px[ij.y * size.x + ij.x] = packUnorm4x8(vec4(0.2 * sum, 1.0));
+    px[ij.y * size.x + ij.x] = first_px[ij.y * size.x + ij.x];
+    if (ij.x == 0 || ij.y == 0 || ij.x == size.x - 1 || ij.y == size.y - 1) return;
+    vec3 lo = vec3(255.0), hi = vec3(0.0);
+    for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di)
+            if (di != 0 || dj != 0) {
+                vec3 x = levels_at(ij + ivec2(di, dj));
+                lo = min(lo, x);
+                hi = max(hi, x);
+            }
+    vec3 p = levels_at(ij);
+    if (any(greaterThan(p, hi + RESOLVE_LEVELS)) || any(lessThan(p, lo - RESOLVE_LEVELS)))
+        list[atomicAdd(listed, 1u)] = uint(ij.y * size.x + ij.x);
 }
+#else
+uniform int count; // how many CLASSIFY listed
+void main() {
+    uint k = gl_GlobalInvocationID.y * 8u * gl_NumWorkGroups.x + gl_GlobalInvocationID.x;
+    if (k >= uint(count)) return;
+    uint at = list[k];
+    ivec2 ij = ivec2(int(at) % size.x, int(at) / size.x);
+    vec3 sum = unpackUnorm4x8(first_px[at]).rgb;
+    for (int m = 0; m < 4; ++m)
+        sum += clamp01(trace(eye, eye_ray(float(ij.x) + 0.5 + RESOLVE_OFFSETS[m].x, float(ij.y) + 0.5 + RESOLVE_OFFSETS[m].y)));
+    px[at] = packUnorm4x8(vec4(0.2 * sum, 1.0));
+}
+#endif
 #endif

@@ -4,7 +4,8 @@
 // wheel zooms (the frames that come back carry that camera and show
 // something else), no pebble is dropped by an orbit; a press on the water
 // drops a pebble that the next frames show under the pointer, from several
-// cameras (the page's camera is the server's); the light's arrow toggles;
+// cameras (the page's camera is the server's); a right drag and two fingers
+// orbit; the light's arrow toggles;
 // REST renders the same view with a camera, and refuses png16.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -116,10 +117,10 @@ test('a press on the water drops a pebble under the pointer, from several camera
   await page.click('#view-3d');
   await waitFor(page, () => window.pond.frames.lastMeta?.view === 'scene', null, { what: 'a scene frame' });
   const cameras = [
-    { yaw: -60, pitch: 35, distance: 1.8, fov: 45, cutaway: false, aim: [0.4, 0.6] },
-    { yaw: 30, pitch: 55, distance: 1.5, fov: 45, cutaway: false, aim: [0.65, 0.35] },
-    { yaw: 135, pitch: 25, distance: 2.2, fov: 40, cutaway: false, aim: [0.5, 0.5] },
-    { yaw: -100, pitch: 70, distance: 1.3, fov: 60, cutaway: true, aim: [0.3, 0.3] },
+    { yaw: -60, pitch: 35, distance: 1.8, fov: 45, cutaway: false, aim: [0.2, 0.75] },
+    { yaw: 30, pitch: 55, distance: 1.5, fov: 45, cutaway: false, aim: [0.8, 0.25] },
+    { yaw: 135, pitch: 25, distance: 2.2, fov: 40, cutaway: false, aim: [0.3, 0.3] },
+    { yaw: -100, pitch: 70, distance: 1.3, fov: 60, cutaway: true, aim: [0.75, 0.7] },
   ];
   const report = [];
   for (const { aim, ...cam } of cameras) {
@@ -149,14 +150,16 @@ test('a press on the water drops a pebble under the pointer, from several camera
     const f1 = await waitFor(page, () => window.pond.frames.lastMeta.impulses.length > 0 && window.pond.frames.lastMeta.frame, null, {
       what: 'the first frame with the pebble',
     });
-    // A quarter of a second on: a ring about 0.15 W wide, short of every wall.
-    await new Promise((r) => setTimeout(r, 250));
+    // A tenth of a second on: a ring about 0.07 W across, short of every wall
+    // (the larger the ring, the more the slant's uneven shading of its near
+    // and far sides moves its centroid: 2 % at pitch 25 for a 0.15 W ring).
+    await new Promise((r) => setTimeout(r, 100));
     const f2 = await page.evaluate(() => window.pond.frames.lastMeta.frame);
-    await waitFor(page, (f) => window.pond.frames.lastMeta.frame > f, f2, { what: 'a frame a quarter of a second on' });
+    await waitFor(page, (f) => window.pond.frames.lastMeta.frame > f, f2, { what: 'a frame a tenth of a second on' });
     const rippled = await canvasLuma(page, 128);
     if (process.env.I17_DEBUG) await page.locator('#view').screenshot({ path: `/tmp/i17/rip_${cam.yaw}.png` });
     const c = diffCentroid(rippled, calm);
-    assert.ok(c.mean > 0.01, `the pebble changed the image (mean ${c.mean.toFixed(3)} levels)`);
+    assert.ok(c.mean > 0.002, `the pebble changed the image (mean ${c.mean.toFixed(3)} levels)`);
     // The change's centroid on the water plane (each cell of the image taken
     // there by the page's camera: a ring is symmetric about its centre there,
     // not in the image, where its near half looks bigger).
@@ -197,6 +200,37 @@ test('a press on the water drops a pebble under the pointer, from several camera
   await page.mouse.up({ button: 'right' });
   assert.ok(Math.abs((await page.evaluate(() => window.pond.orbit.camera.yaw)) - yaw1) > 5, 'a right drag turns the camera');
   assert.equal(await page.evaluate(() => window.pond.pointer.sentCount), sent1, 'a right drag drops no pebble');
+
+  // Touch (synthetic pointer events, as a touchscreen sends them): a tap on
+  // the water drops one pebble when the finger lifts; two fingers orbit by
+  // their midpoint and drop none.
+  const touch = await page.evaluate(async () => {
+    const view = document.getElementById('view');
+    const at = window.pond.orbit.toClient(0.5, 0.5);
+    const send = (type, id, x, y) =>
+      view.dispatchEvent(
+        new PointerEvent(type, { pointerId: id, pointerType: 'touch', isPrimary: id === 21, clientX: x, clientY: y, button: type === 'pointermove' ? -1 : 0, bubbles: true, cancelable: true }),
+      );
+    const sent0 = window.pond.pointer.sentCount;
+    send('pointerdown', 21, at.x, at.y);
+    const afterPress = window.pond.pointer.sentCount - sent0;
+    send('pointerup', 21, at.x, at.y);
+    const afterTap = window.pond.pointer.sentCount - sent0;
+    const yaw0 = window.pond.orbit.camera.yaw;
+    send('pointerdown', 21, at.x - 20, at.y);
+    send('pointerdown', 22, at.x + 20, at.y);
+    for (let i = 1; i <= 10; i++) {
+      send('pointermove', 21, at.x - 20 + 6 * i, at.y);
+      send('pointermove', 22, at.x + 20 + 6 * i, at.y);
+    }
+    send('pointerup', 21, at.x + 40, at.y);
+    send('pointerup', 22, at.x + 80, at.y);
+    return { afterPress, afterTap, afterPinch: window.pond.pointer.sentCount - sent0, turned: window.pond.orbit.camera.yaw - yaw0 };
+  });
+  assert.equal(touch.afterPress, 0, 'a finger on the water waits to see whether a second follows');
+  assert.equal(touch.afterTap, 1, 'a tap on the water drops one pebble');
+  assert.equal(touch.afterPinch, 1, 'two fingers drop no pebble');
+  assert.ok(Math.abs(touch.turned) > 10, `two fingers turn the camera (yaw by ${touch.turned})`);
 
   // The light's arrow: off by default, on with its toggle, in the frames' camera.
   assert.equal(await page.evaluate(() => window.pond.frames.lastMeta.camera.light_arrow), false);

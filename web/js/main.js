@@ -96,6 +96,7 @@ const pointer = new PointerInput($('view'), {
   send: ({ x, y }) => sendImpulse(x, y),
   locate: (e) =>
     state.view === 'scene' ? orbit.pick(e) : toPond(e.clientX, e.clientY, $('view').getBoundingClientRect()),
+  deferTouch: () => state.view === 'scene',
   trailHz: 20,
   marker: $('marker'),
 });

@@ -4,14 +4,16 @@
 // `locate` maps a pointer event to pond units: the canvas rectangle on the
 // floor view; in the 3D view the water under the pointer (orbit.js's
 // pickWater), null off the water, where a press drops nothing (it orbits).
-// A second finger ends the trail (two fingers orbit).
+// A second finger ends the trail (two fingers orbit); where `deferTouch()`
+// says so (the 3D view), a finger's press drops its pebble only once it
+// lifts or moves, so that the first finger of a two-finger orbit drops none.
 // The keyboard works too: with the canvas focused, arrow keys move a cross
 // hair and Enter or Space drops a pebble under it.
 
 import { toPond } from './protocol.js';
 
 export class PointerInput {
-  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker, locate }) {
+  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker, locate, deferTouch = () => false }) {
     this.surface = surface; // the element the person touches (the canvas)
     this.send = send; // ({x, y, strength}) -> bool
     this.minIntervalMs = 1000 / trailHz;
@@ -19,6 +21,8 @@ export class PointerInput {
     this.marker = marker; // optional element showing the keyboard cross hair
     this.down = null; // pointerId while pressed
     this.pressed = new Set(); // every pointer down on the surface
+    this.deferTouch = deferTouch;
+    this.pending = null; // a deferred touch press's pebble
     this.locate = locate || ((e) => toPond(e.clientX, e.clientY, this.surface.getBoundingClientRect()));
     this.last = null; // {x, y, t} of the last impulse sent
     this.cursor = { x: 0.5, y: 0.5 };
@@ -42,7 +46,8 @@ export class PointerInput {
   onDown(e) {
     this.pressed.add(e.pointerId);
     if (this.pressed.size > 1) {
-      this.down = null; // a second finger: no trail
+      this.down = null; // a second finger: no trail, no deferred pebble
+      this.pending = null;
       return;
     }
     if (e.button !== undefined && e.button !== 0) return;
@@ -54,7 +59,8 @@ export class PointerInput {
     try {
       this.surface.setPointerCapture(e.pointerId);
     } catch {}
-    this.fire(p);
+    if (e.pointerType === 'touch' && this.deferTouch()) this.pending = p;
+    else this.fire(p);
   }
 
   onMove(e) {
@@ -64,13 +70,23 @@ export class PointerInput {
     if (this.last && now - this.last.t < this.minIntervalMs) return;
     const p = this.locate(e);
     if (!p) return;
+    if (this.pending) {
+      if (Math.hypot(p.x - this.pending.x, p.y - this.pending.y) < this.minStep) return;
+      this.fire(this.pending, now); // one finger that moves: its trail starts where it pressed
+      this.pending = null;
+      return;
+    }
     if (this.last && Math.hypot(p.x - this.last.x, p.y - this.last.y) < this.minStep) return;
     this.fire(p, now);
   }
 
   onUp(e) {
     this.pressed.delete(e.pointerId);
-    if (this.down === e.pointerId) this.down = null;
+    if (this.down === e.pointerId) {
+      if (this.pending && e.type === 'pointerup') this.fire(this.pending); // a tap
+      this.pending = null;
+      this.down = null;
+    }
   }
 
   onKey(e) {

@@ -124,8 +124,8 @@ struct tracer {
     }
     // The fraction of [x - f/2, x + f/2] that the grout covers: lines of width
     // 0.04 at every integer, box-filtered over the pixel's footprint f (both in
-    // tiles). Point-sampled, the grout (under a pixel wide from most cameras)
-    // broke into isolated dark pixels: the other specks of issue 17.
+    // tiles): the grout is under a pixel wide from most cameras, and a point
+    // sample of it would be a dotted line of isolated dark pixels.
     static float grout(float x, float f) {
         constexpr static float w = 0.04f;
         if (f < 1e-3f) return fract(x) < w ? 1.0f : 0.0f;
@@ -224,7 +224,7 @@ struct tracer {
     // point, so that what is narrower than a pixel there (the floor's dark
     // edge at the foot of a wall, where the lobe's light leaves the pool, seen
     // at a slant or through a wave; a wave's glints at a grazing angle) shades
-    // every pixel it crosses instead of one in a few: specks of issue 17.
+    // every pixel it crosses instead of one in a few (docs/scene-view.md "Specks").
     // Twin of scene_view.glsl:enter_water(); change both.
     v3 enter_water(v3 p, v3 d, v3 nrm, float travelled, bool surface) const {
         v3 centre{0, 0, 0}, t{0, 0, 0}, rd;
@@ -274,7 +274,8 @@ struct tracer {
         // The shaft: a capsule from pa to pb.
         v3 pa = tip + head * ax, pb = tip + length * ax, ba = pb - pa, oa = o - pa;
         float baba = dot(ba, ba), bard = dot(ba, d), baoa = dot(ba, oa), rdoa = dot(d, oa), oaoa = dot(oa, oa);
-        float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
+        float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard;
+        float qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
         float disc = qb * qb - qa * qc;
         if (disc >= 0 && qa > 1e-12f) {
             float t = (-qb - std::sqrt(disc)) / qa, y = baoa + t * bard;
@@ -369,8 +370,8 @@ struct tracer {
         if (d.z < 0) {
             // The slab |z| <= max|h|, widened by slab_pad: at its exact bottom
             // o + t d rounds to either side of the lowest water (all of flat
-            // water), and a ray that reads "above" there missed the surface
-            // and saw the wall or floor unrefracted: the specks of issue 17.
+            // water), and a ray that read "above" there would miss the surface
+            // and see the wall or floor unrefracted.
             const float hs = hb + slab_pad * W;
             a = std::max(a, (hs - o.z) / d.z);
             b = std::min(b, (-hs - o.z) / d.z);
@@ -525,7 +526,8 @@ std::vector<float> trace_view(const view_setup& v, const field& h, const std::ui
                 v3 sum{std::clamp(o[0], 0.0f, 1.0f), std::clamp(o[1], 0.0f, 1.0f), std::clamp(o[2], 0.0f, 1.0f)};
                 for (auto [dx, dy] : resolve_offsets) {
                     v3 c = tr.trace(eye, to_v3(eye_ray(v, i + dx, j + dy)));
-                    sum = sum + v3{std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f), std::clamp(c.z, 0.0f, 1.0f)};
+                    sum = sum + v3{std::clamp(c.x, 0.0f, 1.0f), std::clamp(c.y, 0.0f, 1.0f),
+                                   std::clamp(c.z, 0.0f, 1.0f)};
                 }
                 sum = 0.2f * sum;
                 o[0] = sum.x, o[1] = sum.y, o[2] = sum.z;

@@ -72,7 +72,7 @@ view_setup make_view_setup(const scene& s, const camera_desc& c, const field& h,
 // floor_rgb: the floor's texture, N x N RGB8 (the caustics view of the frame).
 // One ray a pixel, then a second pass: a pixel that stands out of its eight
 // neighbours by more than resolve_levels is traced again at resolve_offsets
-// and the five averaged (issue 17: no isolated pixels where surfaces meet).
+// and the five averaged (no isolated pixel where three surfaces meet in one).
 std::vector<float> trace_view(const view_setup& v, const field& h, const std::uint8_t* floor_rgb);
 inline constexpr int resolve_levels = 8;
 inline constexpr std::array<std::array<float, 2>, 4> resolve_offsets{

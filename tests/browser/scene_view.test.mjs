@@ -93,7 +93,7 @@ test('the 3D toggle streams scene frames; drag orbits, wheel zooms, no pebble dr
   await page.close();
 });
 
-// Issue 17: a press on the water drops a pebble where the camera's ray
+// A press on the water drops a pebble where the camera's ray
 // through the pointer meets the water. The page picks with its own copy of
 // the server's camera (web/js/orbit.js); the frames that follow are the
 // server's rendering, so the ripple they show must sit under the pointer:

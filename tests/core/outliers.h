@@ -1,4 +1,4 @@
-// outliers.h: isolated pixels in a scene view (issue 17), shared by
+// outliers.h: isolated pixels in a scene view, shared by
 // view_test.cpp (CPU tracer) and gl_view_test.cpp (GL pass). A pixel is an
 // outlier when, in some channel, it stands more than 20 levels from its 3x3
 // median and more than 10 outside the range of all eight neighbours (the
@@ -76,7 +76,7 @@ inline frame without_caustics(const frame& f) {
     return g;
 }
 
-// Issue 17's check, for a backend: flat water at rest and the default pond's
+// The check, for a backend: flat water at rest and the default pond's
 // ripples, at 640 x 480 from oblique cameras (the issue's four, one more, and
 // a cut-away). No outlier at all on flat water; on rippled water none away
 // from the caustics (more than one pixel from where the frame with its floor
@@ -93,7 +93,8 @@ void check_no_specks(const char* backend, Render render, View view) {
                         {-10, 12, false}, {-100, 25, false}, {45, 30, true}};
     const view_size size{640, 480};
     for (bool rippled : {false, true}) {
-        scene s = parse_scene(rippled ? nlohmann::json::object() : nlohmann::json{{"impulses", nlohmann::json::array()}});
+        const nlohmann::json still{{"impulses", nlohmann::json::array()}};
+        scene s = parse_scene(rippled ? nlohmann::json::object() : still);
         frame f = render(s);
         frame even = without_caustics(f);
         for (const cam& k : cams) {

@@ -250,18 +250,17 @@ TEST_CASE("the outlier count finds an isolated pixel and passes a smooth edge") 
     CHECK(o[10 * 32 + 5]);
 }
 
-// Issue 17: flat water at rest from oblique cameras was sprinkled with
-// isolated pixels on the walls and along the water's far edge (rays through
-// the bottom of a zero-thickness slab read "above the water" and saw the wall
-// or floor unrefracted; point-sampled grout; the floor's dark edge at the
-// foot of a wall point-sampled at a slant). None now, on flat water; on
-// rippled water none away from the caustics (where the floor lit evenly
-// gives another picture, the caustic lines are thinner than a pixel and may
-// stand out, as they should).
+// Flat water at rest from oblique cameras: no isolated pixel on the walls or
+// along the water's far edge (docs/scene-view.md "Specks" names what made
+// them); on rippled water none away from the caustics (where the floor lit
+// evenly gives another picture: the caustic lines are thinner than a pixel
+// and may stand out, as they should).
 TEST_CASE("oblique cameras see no isolated pixels on flat water, and none off the caustics on rippled water") {
-    check_no_specks("cpu", [](const scene& s) { return render_cpu(s); }, [](const frame& f, const scene& s, const camera_desc& c, view_size z) {
-        return render_scene_view_cpu(f, s, c, z, {});
-    });
+    check_no_specks(
+        "cpu", [](const scene& s) { return render_cpu(s); },
+        [](const frame& f, const scene& s, const camera_desc& c, view_size z) {
+            return render_scene_view_cpu(f, s, c, z, {});
+        });
 }
 
 // The seed's Fig. 2 draws the light's direction as an arrow above the pool.
@@ -279,7 +278,8 @@ TEST_CASE("the light's arrow is drawn above the pool's centre, along the light, 
         double q[3] = {p[0] - v.eye[0], p[1] - v.eye[1], p[2] - v.eye[2]};
         auto dot = [&](const std::array<double, 3>& a) { return q[0] * a[0] + q[1] * a[1] + q[2] * a[2]; };
         double z = dot(v.forward);
-        double u = (dot(v.right) / (z * v.tan_half_fov * v.aspect) + 1) / 2, w = (1 - dot(v.up) / (z * v.tan_half_fov)) / 2;
+        double u = (dot(v.right) / (z * v.tan_half_fov * v.aspect) + 1) / 2;
+        double w = (1 - dot(v.up) / (z * v.tan_half_fov)) / 2;
         return std::pair{static_cast<int>(u * v.width), static_cast<int>(w * v.height)};
     };
     int differ = 0;

@@ -51,7 +51,8 @@ TEST_CASE("GL scene view matches the CPU tracer") {
         {"flat, leaves, from above", {{"impulses", nlohmann::json::array()}, {"light", {{"pattern", "leaves"}}},
                                       {"camera", {{"pitch", 90}, {"fov", 30}}}}},
         {"murky, low camera", {{"water", {{"extinction", 3}}}, {"camera", {{"pitch", 10}, {"yaw", 120}}}}},
-        {"light's arrow", {{"light", {{"elevation", 40}, {"azimuth", 150}}}, {"camera", {{"light_arrow", true}, {"pitch", 25}}}}},
+        {"light's arrow",
+         {{"light", {{"elevation", 40}, {"azimuth", 150}}}, {"camera", {{"light_arrow", true}, {"pitch", 25}}}}},
     };
     for (auto& [name, patch] : cases) {
         scene s = parse_scene(patch);

@@ -209,7 +209,8 @@ float arrow(vec3 o, vec3 d, out vec3 nrm) {
     nrm = ax;
     vec3 pa = arrow_tip + head * ax, pb = arrow_tip + len * ax, ba = pb - pa, oa = o - pa;
     float baba = dot(ba, ba), bard = dot(ba, d), baoa = dot(ba, oa), rdoa = dot(d, oa), oaoa = dot(oa, oa);
-    float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
+    float qa = baba - bard * bard, qb = baba * rdoa - baoa * bard;
+    float qc = baba * oaoa - baoa * baoa - shaft_r * shaft_r * baba;
     float disc = qb * qb - qa * qc;
     if (disc >= 0.0 && qa > 1e-12) {
         float t = (-qb - sqrt(disc)) / qa, y = baoa + t * bard;
@@ -362,16 +363,17 @@ void main() {
 }
 #else
 // The second pass (view.cpp's trace_view() and stands_out()), in two
-// dispatches so that only the pixels it traces again run the tracer (one
-// dispatch over the image ran it for every SIMD group holding one, at twice
-// the cost of the first pass on llvmpipe). CLASSIFY copies the first pass's
+// dispatches so that only the pixels it traces again run the tracer (in one
+// dispatch over the image every SIMD group holding such a pixel would run
+// it). CLASSIFY copies the first pass's
 // image (first_px) and lists each pixel more than RESOLVE_LEVELS outside the
 // range of its eight neighbours; RESOLVE traces each listed pixel again on a
 // rotated grid and writes the five averaged.
 layout(std430, binding = 3) readonly buffer first_buf { uint first_px[]; };
 layout(std430, binding = 4) buffer list_buf { uint listed; uint list[]; };
 const float RESOLVE_LEVELS = 8.0;
-const vec2 RESOLVE_OFFSETS[4] = vec2[4](vec2(0.1875, -0.5625), vec2(0.5625, 0.1875), vec2(-0.1875, 0.5625), vec2(-0.5625, -0.1875));
+const vec2 RESOLVE_OFFSETS[4] =
+    vec2[4](vec2(0.1875, -0.5625), vec2(0.5625, 0.1875), vec2(-0.1875, 0.5625), vec2(-0.5625, -0.1875));
 
 vec3 levels_at(ivec2 p) { return floor(unpackUnorm4x8(first_px[p.y * size.x + p.x]).rgb * 255.0 + 0.5); }
 
@@ -402,7 +404,8 @@ void main() {
     ivec2 ij = ivec2(int(at) % size.x, int(at) / size.x);
     vec3 sum = unpackUnorm4x8(first_px[at]).rgb;
     for (int m = 0; m < 4; ++m)
-        sum += clamp01(trace(eye, eye_ray(float(ij.x) + 0.5 + RESOLVE_OFFSETS[m].x, float(ij.y) + 0.5 + RESOLVE_OFFSETS[m].y)));
+        sum += clamp01(trace(eye, eye_ray(float(ij.x) + 0.5 + RESOLVE_OFFSETS[m].x,
+                                          float(ij.y) + 0.5 + RESOLVE_OFFSETS[m].y)));
     px[at] = packUnorm4x8(vec4(0.2 * sum, 1.0));
 }
 #endif

@@ -216,7 +216,7 @@ async def soak(a):
     # Frames sent and dropped per viewer, from the server's "left pond" lines.
     left = {}
     for line in s.log:
-        m = re.search(r"viewer (\d+) left pond \S+ \(.*; (\d+) frames sent, (\d+) dropped\)", line)
+        m = re.search(r"viewer (\d+) left pond \S+ \(.*; (\d+) frames sent, (\d+) dropped[,)]", line)
         if m:
             left[int(m.group(1))] = (int(m.group(2)), int(m.group(3)))
     print(f"\n{'viewer':>6} {'pond':>6} {'kind':>7} {'frames':>7} {'fps':>6} {'base':>6} {'sent':>6} {'dropped':>7}")

@@ -28,10 +28,13 @@ shared_msg encode_frame(backend& b, const frame& f, const scene& s, view v, int 
     auto t0 = std::chrono::steady_clock::now();
     const std::string backend = b.name();
     if (v == view::scene) {
-        // The 3D view: the GL pass on the frame still on the GPU, or the CPU tracer.
+        // The 3D view: the GL pass on the frame still on the GPU, or the CPU
+        // tracer. On a software GL (llvmpipe) the CPU tracer, its twin, is
+        // the faster: 25 against 44 ms at 512 x 384 (docs/scene-view.md).
         view_size vs;
         if (size) vs = {size, std::max(min_view_side, size * 3 / 4)};
-        rgb8_image img = render_scene_view(b, f, s, cam, vs);
+        const bool cpu_tracer = b.on_cpu() && !f.e.empty() && !f.h.empty();
+        rgb8_image img = cpu_tracer ? render_scene_view_cpu(f, s, cam, vs) : render_scene_view(b, f, s, cam, vs);
         nlohmann::json m = meta;
         m["width"] = img.width;
         m["height"] = img.height;

@@ -5,7 +5,7 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_library(pond_server STATIC
-  config.cpp protocol.cpp metrics.cpp pond.cpp pond_schedule.cpp pond_registry.cpp render_cost.cpp frame_encoder.cpp renderer.cpp
+  config.cpp protocol.cpp metrics.cpp pond.cpp pond_refine.cpp pond_schedule.cpp pond_registry.cpp render_cost.cpp frame_encoder.cpp renderer.cpp
   listener.cpp http_session.cpp websocket_session.cpp server.cpp
   handlers/router.cpp handlers/access.cpp handlers/responses.cpp handlers/render_args.cpp
   handlers/render_api.cpp handlers/ponds_api.cpp handlers/static_files.cpp)

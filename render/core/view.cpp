@@ -243,8 +243,10 @@ struct tracer {
         float ct = std::fabs(dot(t, nrm));
         float spread = px * float(v.n1 / v.n2) * c / std::max(ct, 0.05f); // flat water's
         float length = (ws * ct + r_len * spread) / std::max(facing, 0.05f);
-        int taps = int(std::ceil(length / (2.0f * delta)));
-        taps = std::clamp(taps, 1, 8);
+        // 1 to 8 taps; compared in float first, since a ray rising almost
+        // straight up makes r_len infinite (and int(inf) is undefined).
+        const float want = length / (2.0f * delta);
+        const int taps = want > 1.0f ? (want < 8.0f ? int(std::ceil(want)) : 8) : 1;
         if (taps == 1) return centre;
         v3 sum{0, 0, 0}, ck;
         for (int k = 0; k < taps; ++k) {
@@ -321,7 +323,7 @@ struct tracer {
     // Twin of scene_view.glsl:trace(); change both.
     v3 trace(v3 o, v3 d) const {
         if (v.light_arrow) {
-            v3 an;
+            v3 an{0, 0, 0}; // set by arrow() where it hits
             if (arrow(o, d, an) < inf) // sun-coloured, shaded by how squarely it faces the eye
                 return (0.45f + 0.55f * std::fabs(dot(an, d))) * v3{1.0f, 0.78f, 0.25f};
         }

@@ -7,6 +7,7 @@
 #include "../core/parallel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 
 #include <csetjmp>
@@ -115,7 +116,7 @@ std::string write_png(int width, int height, int bit_depth, int color_type, int 
     std::vector<std::string> packed(static_cast<std::size_t>(slices));
     std::vector<uLong> adler(static_cast<std::size_t>(slices));
     std::vector<std::size_t> length(static_cast<std::size_t>(slices));
-    bool failed = false;
+    std::atomic<bool> failed{false}; // set from the pool's threads
     parallel_for(slices, [&](int s0, int s1) {
         std::vector<std::uint8_t> scratch(set.filter == png_filter::adaptive ? static_cast<std::size_t>(row_bytes) : 0);
         for (int sl = s0; sl < s1; ++sl) {

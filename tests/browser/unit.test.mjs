@@ -2,7 +2,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { unpackFrame, toPond, backoffMs, patchFor, mergePatch, logScale, getPath } from '../../web/js/protocol.js';
-import { LatencyMeter } from '../../web/js/pointer.js';
+import { LatencyMeter, PointerInput } from '../../web/js/pointer.js';
 
 function pack(meta, bytes) {
   const m = new TextEncoder().encode(JSON.stringify(meta));
@@ -70,4 +70,54 @@ test('latency: tag -> id -> first frame listing the id, own tags only', () => {
   m.onFrameMeta({ frame: 3, impulses: [6] }, 2030);
   m.onImpulse({ id: 6, tag: t2, viewer: 2 }, 2);
   assert.equal(m.last.frame, 30);
+});
+
+// A stand-in for the canvas: the events PointerInput listens to, a 100 x 100 box.
+class Surface extends EventTarget {
+  getBoundingClientRect() { return { left: 0, top: 0, width: 100, height: 100 }; }
+  focus() {}
+  setPointerCapture() {}
+  matches() { return false; }
+}
+function press(surface, type, pointerId, x, y, pointerType = 'touch') {
+  const e = new Event(type);
+  Object.assign(e, { pointerId, clientX: x, clientY: y, button: 0, pointerType });
+  surface.dispatchEvent(e);
+}
+
+test('pointer: every finger drops a pebble on the floor view; in the 3D view two fingers orbit', () => {
+  for (const view of ['floor', 'scene']) {
+    const surface = new Surface();
+    const sent = [];
+    new PointerInput(surface, { send: (p) => sent.push(p) || true, deferTouch: () => view === 'scene' });
+    press(surface, 'pointerdown', 1, 20, 30);
+    press(surface, 'pointerdown', 2, 70, 80);
+    press(surface, 'pointerup', 2, 70, 80);
+    press(surface, 'pointerup', 1, 20, 30);
+    if (view === 'floor') assert.deepEqual(sent, [{ x: 0.2, y: 0.3 }, { x: 0.7, y: 0.8 }]);
+    else assert.deepEqual(sent, [], 'a two-finger orbit dropped a pebble');
+    // One finger's tap drops one pebble in either view.
+    sent.length = 0;
+    press(surface, 'pointerdown', 3, 50, 40);
+    press(surface, 'pointerup', 3, 50, 40);
+    assert.deepEqual(sent, [{ x: 0.5, y: 0.4 }], view);
+  }
+});
+
+test('pointer: Enter drops a pebble where locateCursor puts the cross hair, none off the water', () => {
+  const surface = new Surface();
+  const sent = [];
+  let water = null;
+  new PointerInput(surface, { send: (p) => sent.push(p) || true, locateCursor: (c) => water && water(c) });
+  const key = (k) => {
+    const e = new Event('keydown');
+    Object.assign(e, { key: k, shiftKey: false });
+    surface.dispatchEvent(e);
+  };
+  key('ArrowRight');
+  key('Enter');
+  assert.deepEqual(sent, [], 'a pebble off the water');
+  water = (c) => ({ x: c.x / 2, y: c.y / 2 });
+  key('Enter');
+  assert.deepEqual(sent, [{ x: 0.2625, y: 0.25 }]);
 });

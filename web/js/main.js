@@ -8,7 +8,7 @@ import { PointerInput, LatencyMeter } from './pointer.js';
 import { Controls } from './controls.js';
 import { FpsMeter, PassChart, describePlan } from './stats.js';
 import { fmt, toPond } from './protocol.js';
-import { OrbitInput, DEFAULT_CAMERA } from './orbit.js';
+import { OrbitInput, DEFAULT_CAMERA, pickWater } from './orbit.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -96,6 +96,7 @@ const pointer = new PointerInput($('view'), {
   send: ({ x, y }) => sendImpulse(x, y),
   locate: (e) =>
     state.view === 'scene' ? orbit.pick(e) : toPond(e.clientX, e.clientY, $('view').getBoundingClientRect()),
+  locateCursor: (c) => (state.view === 'scene' ? pickWater(orbit.geometry(), c.x, c.y) : c),
   deferTouch: () => state.view === 'scene',
   trailHz: 20,
   marker: $('marker'),

@@ -4,16 +4,19 @@
 // `locate` maps a pointer event to pond units: the canvas rectangle on the
 // floor view; in the 3D view the water under the pointer (orbit.js's
 // pickWater), null off the water, where a press drops nothing (it orbits).
-// A second finger ends the trail (two fingers orbit); where `deferTouch()`
-// says so (the 3D view), a finger's press drops its pebble only once it
-// lifts or moves, so that the first finger of a two-finger orbit drops none.
-// The keyboard works too: with the canvas focused, arrow keys move a cross
-// hair and Enter or Space drops a pebble under it.
+// Where `deferTouch()` says so (the 3D view), a second finger ends the trail
+// (two fingers orbit) and a finger's press drops its pebble only once it
+// lifts or moves, so that the first finger of a two-finger orbit drops none;
+// on the floor view every finger drops its pebble and the newest draws the
+// trail. The keyboard works too: with the canvas focused, arrow keys move a
+// cross hair and Enter or Space drops a pebble under it (`locateCursor` maps
+// the cross hair, in canvas units, to the pond: null off the water).
 
 import { toPond } from './protocol.js';
 
 export class PointerInput {
-  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker, locate, deferTouch = () => false }) {
+  constructor(surface, { send, trailHz = 20, minStep = 0.01, marker, locate, locateCursor = (c) => c,
+                         deferTouch = () => false }) {
     this.surface = surface; // the element the person touches (the canvas)
     this.send = send; // ({x, y, strength}) -> bool
     this.minIntervalMs = 1000 / trailHz;
@@ -24,6 +27,7 @@ export class PointerInput {
     this.deferTouch = deferTouch;
     this.pending = null; // a deferred touch press's pebble
     this.locate = locate || ((e) => toPond(e.clientX, e.clientY, this.surface.getBoundingClientRect()));
+    this.locateCursor = locateCursor;
     this.last = null; // {x, y, t} of the last impulse sent
     this.cursor = { x: 0.5, y: 0.5 };
     this.sentCount = 0;
@@ -45,8 +49,8 @@ export class PointerInput {
 
   onDown(e) {
     this.pressed.add(e.pointerId);
-    if (this.pressed.size > 1) {
-      this.down = null; // a second finger: no trail, no deferred pebble
+    if (this.pressed.size > 1 && this.deferTouch()) {
+      this.down = null; // a second finger orbits: no trail, no deferred pebble
       this.pending = null;
       return;
     }
@@ -101,7 +105,8 @@ export class PointerInput {
     } else if (e.key === 'Enter' || e.key === ' ') {
       e.preventDefault();
       this.showMarker(true);
-      this.fire(this.cursor);
+      const p = this.locateCursor({ ...this.cursor });
+      if (p) this.fire(p);
     }
   }
 

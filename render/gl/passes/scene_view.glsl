@@ -184,8 +184,9 @@ vec3 enter_water(vec3 p, vec3 d, vec3 nrm, float travelled, bool surface) {
     float ct = abs(dot(t, nrm));
     float spread = bw * (n1 / n2) * c / max(ct, 0.05);
     float len = (ws * ct + r_len * spread) / max(facing, 0.05);
-    int taps = int(ceil(len / (2.0 * delta)));
-    taps = clamp(taps, 1, 8);
+    // As the CPU twin: compared in float first (r_len may be infinite).
+    float want = len / (2.0 * delta);
+    int taps = want > 1.0 ? (want < 8.0 ? int(ceil(want)) : 8) : 1;
     if (taps == 1) return centre;
     vec3 sum = vec3(0.0), ck;
     for (int k = 0; k < taps; ++k) {
